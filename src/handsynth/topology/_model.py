@@ -1,0 +1,361 @@
+"""The hand topology: a rooted tree given by a parent-pointer array and a joint array.
+
+Conventions (SPEC.md, "Topology")
+---------------------------------
+- Edges are numbered ``1..e``. Edge ``i`` is a serial chain of joints; ``joints[i-1]``
+  is its joint types from the root side outwards, a string over ``{"R", "P"}``
+  (``"RR"``, ``"RP"``; an all-revolute edge of ``n`` joints is ``"R" * n``).
+- ``parents[i-1]`` is the edge whose far end edge ``i`` hangs from; ``0`` is the root
+  (the fixed base). Vertex ``k >= 1`` is the far end of edge ``k``; vertex ``0`` is the
+  root. So ``children(v)`` are the edges ``i`` with ``parents[i-1] == v``.
+- Fingertips are the leaf edges (edges with no child), in increasing edge number:
+  fingertip ``i`` (0-based) is ``fingertips[i]``. A topology is never renumbered.
+- A palm is a vertex other than the root with two or more child edges; the wrist is
+  the root's edge when the root has exactly one child.
+- A (reduced) topology has no vertex other than the root with a single child.
+
+Arrays given by a user may point forward (``parents[i-1] > i``) as long as they make a
+tree; everything here works for any numbering.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from handsynth.errors import TopologyError
+
+JOINT_TYPES = ("R", "P")
+
+_EDGE_TOKEN = re.compile(r"(\d*)([RP])")
+
+
+def parse_edge_joints(token: int | str, *, edge: int | None = None) -> str:
+    """Joint types of one edge from a count or a typed token.
+
+    Parameters
+    ----------
+    token : int or str
+        ``3`` or ``"3"`` (three R joints), ``"3R"``, ``"RP"``, ``"2RP"`` (R, R, P),
+        ``"RRP"``.
+    edge : int, optional
+        Edge number, only used in error messages.
+
+    Returns
+    -------
+    str
+        Joint types from the root side outwards, e.g. ``"RRP"``.
+    """
+    where = f"edge {edge}: " if edge is not None else ""
+    if isinstance(token, bool):
+        raise TopologyError(f"{where}joint entry {token!r} is not a count or joint types")
+    if isinstance(token, (int, np.integer)):
+        if token < 1:
+            raise TopologyError(f"{where}an edge needs at least one joint, got {int(token)}")
+        return "R" * int(token)
+    if not isinstance(token, str):
+        raise TopologyError(f"{where}joint entry {token!r} is not a count or joint types")
+    text = token.strip().upper()
+    if text.isdigit():
+        return parse_edge_joints(int(text), edge=edge)
+    pos = 0
+    out = []
+    while pos < len(text):
+        match = _EDGE_TOKEN.match(text, pos)
+        if match is None:
+            raise TopologyError(
+                f"{where}joint types {token!r}: unexpected {text[pos]!r} "
+                f"(use counts and R or P, e.g. '2RP')"
+            )
+        count = int(match.group(1)) if match.group(1) else 1
+        if count < 1:
+            raise TopologyError(f"{where}joint types {token!r}: a count must be at least 1")
+        out.append(match.group(2) * count)
+        pos = match.end()
+    if not out:
+        raise TopologyError(f"{where}an edge needs at least one joint")
+    return "".join(out)
+
+
+def format_edge_joints(types: str, *, numeric: bool = False) -> str:
+    """Short form of one edge's joints: ``"RRR"`` -> ``"3R"`` (or ``"3"``), ``"RRP"`` -> ``"2RP"``."""
+    if numeric and set(types) <= {"R"}:
+        return str(len(types))
+    parts = []
+    i = 0
+    while i < len(types):
+        k = i
+        while k < len(types) and types[k] == types[i]:
+            k += 1
+        n = k - i
+        parts.append(f"{n if n > 1 else ''}{types[i]}")
+        i = k
+    return "".join(parts)
+
+
+def check_topology_arrays(
+    parents: Sequence[int], joints: Sequence[str], *, reduced: bool = True
+) -> None:
+    """Raise :class:`TopologyError` naming the first problem of the arrays.
+
+    Checks: same length, at least one edge, parent indices in ``0..e`` and not the
+    edge itself, no cycle (every edge reaches the root), at least one joint per edge,
+    joint types in ``{"R", "P"}`` and, when ``reduced``, no vertex other than the root
+    with a single child edge.
+    """
+    e = len(parents)
+    if e != len(joints):
+        raise TopologyError(
+            f"parent-pointer array has {e} entries but joint array has {len(joints)}"
+        )
+    if e == 0:
+        raise TopologyError("a topology needs at least one edge")
+    for i, p in enumerate(parents, start=1):
+        if not 0 <= p <= e:
+            raise TopologyError(f"edge {i}: parent {p} is out of range 0..{e}")
+        if p == i:
+            raise TopologyError(f"edge {i}: an edge cannot be its own parent")
+    for i, types in enumerate(joints, start=1):
+        if not types:
+            raise TopologyError(f"edge {i} has no joints")
+        bad = set(types) - set(JOINT_TYPES)
+        if bad:
+            raise TopologyError(f"edge {i}: unknown joint type {sorted(bad)[0]!r}")
+    state = [0] * (e + 1)  # 0 unvisited, 1 on stack, 2 reaches the root
+    state[0] = 2
+    for start in range(1, e + 1):
+        walk = []
+        k = start
+        while state[k] == 0:
+            state[k] = 1
+            walk.append(k)
+            k = parents[k - 1]
+        if state[k] == 1:
+            cycle = walk[walk.index(k) :]
+            raise TopologyError(
+                "parent-pointer array has a cycle through edges "
+                + ", ".join(str(c) for c in cycle)
+            )
+        for w in walk:
+            state[w] = 2
+    if reduced:
+        counts = [0] * (e + 1)
+        for p in parents:
+            counts[p] += 1
+        for v in range(1, e + 1):
+            if counts[v] == 1:
+                child = parents.index(v) + 1
+                raise TopologyError(
+                    f"edge {v} has a single child edge ({child}): merge them into one "
+                    "serial chain (every palm needs two or more child edges)"
+                )
+
+
+@dataclass(frozen=True)
+class Topology:
+    """A hand topology: parent-pointer array and joint array.
+
+    Parameters
+    ----------
+    parents : sequence of int, length e
+        ``parents[i-1]`` is the edge edge ``i`` hangs from, ``0`` for the root.
+    joints : sequence of int or str, length e
+        Joint count (all revolute) or joint types (``"RP"``, ``"2RP"``) per edge.
+
+    Construct with ``Topology(parents, joints)``; the arrays are validated and the
+    joint entries normalised to type strings. Use :meth:`unreduced` for trees that may
+    have serial vertices (subgraphs, re-rooted trees).
+    """
+
+    parents: tuple[int, ...]
+    joints: tuple[str, ...]
+    reduced: bool = field(default=True, compare=False, repr=False)
+
+    def __init__(
+        self,
+        parents: Iterable[int],
+        joints: Iterable[int | str],
+        *,
+        reduced: bool = True,
+    ) -> None:
+        plist = []
+        for i, p in enumerate(parents, start=1):
+            if isinstance(p, bool) or not isinstance(p, (int, np.integer)):
+                raise TopologyError(f"edge {i}: parent {p!r} is not an integer")
+            plist.append(int(p))
+        jlist = [parse_edge_joints(t, edge=i) for i, t in enumerate(joints, start=1)]
+        check_topology_arrays(plist, jlist, reduced=reduced)
+        object.__setattr__(self, "parents", tuple(plist))
+        object.__setattr__(self, "joints", tuple(jlist))
+        object.__setattr__(self, "reduced", reduced)
+
+    @classmethod
+    def unreduced(cls, parents: Iterable[int], joints: Iterable[int | str]) -> Topology:
+        """A tree that may have vertices with a single child (subgraphs, re-rooted trees)."""
+        return cls(parents, joints, reduced=False)
+
+    # -- sizes -------------------------------------------------------------------
+    @property
+    def n_edges(self) -> int:
+        """Number of edges ``e``."""
+        return len(self.parents)
+
+    @cached_property
+    def joint_counts(self) -> tuple[int, ...]:
+        """Number of joints of every edge."""
+        return tuple(len(t) for t in self.joints)
+
+    @property
+    def n_joints(self) -> int:
+        """Total number of joints ``J``."""
+        return sum(self.joint_counts)
+
+    @property
+    def all_revolute(self) -> bool:
+        """Whether every joint is revolute."""
+        return all(set(t) <= {"R"} for t in self.joints)
+
+    # -- structure ---------------------------------------------------------------
+    @cached_property
+    def _children(self) -> tuple[tuple[int, ...], ...]:
+        kids: list[list[int]] = [[] for _ in range(self.n_edges + 1)]
+        for i, p in enumerate(self.parents, start=1):
+            kids[p].append(i)
+        return tuple(tuple(k) for k in kids)
+
+    def children(self, vertex: int) -> tuple[int, ...]:
+        """Child edges of a vertex (``0`` is the root, ``k`` the far end of edge ``k``)."""
+        return self._children[vertex]
+
+    @cached_property
+    def fingertips(self) -> tuple[int, ...]:
+        """Leaf edges in increasing edge number; fingertip ``i`` is ``fingertips[i]``."""
+        return tuple(k for k in range(1, self.n_edges + 1) if not self._children[k])
+
+    @property
+    def n_fingertips(self) -> int:
+        """Number of fingertips ``b``."""
+        return len(self.fingertips)
+
+    @cached_property
+    def palms(self) -> tuple[int, ...]:
+        """Vertices other than the root with two or more child edges (edge numbers)."""
+        return tuple(k for k in range(1, self.n_edges + 1) if len(self._children[k]) >= 2)
+
+    @property
+    def has_wrist(self) -> bool:
+        """Whether the root has a single child edge (a wrist common to all branches)."""
+        return len(self._children[0]) == 1
+
+    def path_to_root(self, edge: int) -> tuple[int, ...]:
+        """Edges from the root to ``edge`` inclusive, root side first."""
+        out = []
+        k = edge
+        while k:
+            out.append(k)
+            k = self.parents[k - 1]
+        return tuple(reversed(out))
+
+    @cached_property
+    def branches(self) -> tuple[tuple[int, ...], ...]:
+        """Root-to-fingertip edge paths, one per fingertip, root side first."""
+        return tuple(self.path_to_root(f) for f in self.fingertips)
+
+    @cached_property
+    def path_matrix(self) -> np.ndarray:
+        """Root-to-fingertip path matrix, shape (b, e): 1 where the edge is on the branch."""
+        mat = np.zeros((self.n_fingertips, self.n_edges), dtype=np.int64)
+        for row, branch in enumerate(self.branches):
+            mat[row, [k - 1 for k in branch]] = 1
+        return mat
+
+    @cached_property
+    def common_edges(self) -> tuple[int, ...]:
+        """Edges on every branch (the wrist), root side first."""
+        common = set(self.branches[0])
+        for branch in self.branches[1:]:
+            common &= set(branch)
+        return tuple(k for k in self.branches[0] if k in common)
+
+    def subtree_edges(self, vertex: int) -> tuple[int, ...]:
+        """Edges below a vertex (all edges for the root), in increasing edge number."""
+        out = []
+        stack = list(self._children[vertex])
+        while stack:
+            k = stack.pop()
+            out.append(k)
+            stack.extend(self._children[k])
+        return tuple(sorted(out))
+
+    def induced(self, edges: Iterable[int], root: int = 0) -> tuple[Topology, tuple[int, ...]]:
+        """The subgraph on ``edges`` hanging from vertex ``root``, renumbered ``1..len``.
+
+        ``edges`` must form a tree below ``root`` (every edge's parent is ``root`` or in
+        ``edges``). Returns the sub-topology (unreduced) and, for each of its edges, the
+        original edge number (increasing).
+        """
+        kept = tuple(sorted(set(edges)))
+        index = {k: n for n, k in enumerate(kept, start=1)}
+        parents = []
+        for k in kept:
+            p = self.parents[k - 1]
+            if p == root:
+                parents.append(0)
+            elif p in index:
+                parents.append(index[p])
+            else:
+                raise TopologyError(f"edge {k} does not hang from vertex {root} within the subgraph")
+        return Topology.unreduced(parents, [self.joints[k - 1] for k in kept]), kept
+
+    def subtree(self, vertex: int) -> tuple[Topology, tuple[int, ...]]:
+        """The tree below a vertex as a topology rooted there, and its original edges."""
+        return self.induced(self.subtree_edges(vertex), root=vertex)
+
+    def without_wrist(self) -> tuple[Topology, tuple[int, ...]]:
+        """The topology with the edges common to all branches removed."""
+        if self.n_fingertips < 2:
+            raise TopologyError("a single-branch topology has no palm to keep")
+        common = set(self.common_edges)
+        top = self.common_edges[-1] if common else 0
+        rest = [k for k in range(1, self.n_edges + 1) if k not in common]
+        return self.induced(rest, root=top)
+
+    def reroot(self, fingertip: int) -> Topology:
+        """The same tree with its root moved to the far end of fingertip edge ``fingertip``.
+
+        Edge numbers are kept. The edges on the path from the new root to the old one
+        are reversed (their joint order too); every other edge keeps its joints. When
+        the old root has a single child (a wrist), that wrist would end at a leaf that
+        is no fingertip, so call :meth:`without_wrist` first (as the paper does).
+        """
+        if fingertip not in self.fingertips:
+            raise TopologyError(f"edge {fingertip} is not a fingertip")
+        path = list(reversed(self.path_to_root(fingertip)))  # a1 = fingertip ... ar
+        parents = list(self.parents)
+        joints = list(self.joints)
+        new_far_end = {}  # old vertex -> edge that now ends there
+        for i, a in enumerate(path):
+            nxt = path[i + 1] if i + 1 < len(path) else 0
+            new_far_end[nxt] = a
+        on_path = set(path)
+        for k in range(1, self.n_edges + 1):
+            if k in on_path:
+                continue
+            v = self.parents[k - 1]
+            if v in new_far_end:
+                parents[k - 1] = new_far_end[v]
+        parents[path[0] - 1] = 0
+        for prev, a in zip(path, path[1:], strict=False):
+            parents[a - 1] = prev
+        for a in path:
+            joints[a - 1] = joints[a - 1][::-1]
+        return Topology.unreduced(parents, joints)
+
+    def __str__(self) -> str:  # pragma: no cover - notation is defined in _notation
+        from handsynth.topology._notation import format_topology
+
+        return format_topology(self)
