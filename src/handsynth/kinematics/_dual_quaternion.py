@@ -1,0 +1,288 @@
+"""Unit quaternions and dual quaternions as plain numpy arrays.
+
+Conventions (SPEC.md, "Dimensional synthesis: conventions")
+-----------------------------------------------------------
+- Quaternion, shape (..., 4): ``(w, x, y, z)``, scalar first.
+- Dual quaternion, shape (..., 8): ``(w, x, y, z, w0, x0, y0, z0)``, real part first;
+  ``Q = q + eps q0`` with ``eps**2 = 0``.
+- A rigid displacement with rotation ``q`` and translation ``t`` is
+  ``q + eps (1/2) t q``; it maps a point ``p`` to ``R(q) p + t``.
+- A Plücker line or a twist, shape (..., 6): ``(s, s0)``, is the pure dual quaternion
+  ``(0, s) + eps (0, s0)``.
+- The conjugate ``Q*`` is the quaternion conjugate of both parts; it is the inverse of
+  a unit dual quaternion, and ``(A B)* = B* A*``.
+
+Every function is vectorised over leading axes and broadcasts them. Input checks are
+separate functions (:func:`check_dual_quaternion`); the math stays free of them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "check_dual_quaternion",
+    "dq_conjugate",
+    "dq_from_rotation_translation",
+    "dq_identity",
+    "dq_left_matrix",
+    "dq_multiply",
+    "dq_prismatic",
+    "dq_revolute",
+    "dq_sandwich",
+    "dq_sign_align",
+    "dq_to_rotation_translation",
+    "dq_transform_line",
+    "dq_transform_point",
+    "matrix_from_quaternion",
+    "pure_dq",
+    "quaternion_conjugate",
+    "quaternion_from_axis_angle",
+    "quaternion_from_matrix",
+    "quaternion_multiply",
+]
+
+
+def _quaternion_tensor() -> np.ndarray:
+    """``C[i, j, k]``: coefficient of ``p_j q_k`` in component ``i`` of ``p q``."""
+    c = np.zeros((4, 4, 4))
+    table = {
+        0: [(0, 0, 1), (1, 1, -1), (2, 2, -1), (3, 3, -1)],
+        1: [(0, 1, 1), (1, 0, 1), (2, 3, 1), (3, 2, -1)],
+        2: [(0, 2, 1), (1, 3, -1), (2, 0, 1), (3, 1, 1)],
+        3: [(0, 3, 1), (1, 2, 1), (2, 1, -1), (3, 0, 1)],
+    }
+    for i, terms in table.items():
+        for j, k, v in terms:
+            c[i, j, k] = v
+    return c
+
+
+def _dual_quaternion_tensor() -> np.ndarray:
+    """``C[i, j, k]``: coefficient of ``a_j b_k`` in component ``i`` of ``a b`` (8 x 8 x 8)."""
+    cq = _quaternion_tensor()
+    c = np.zeros((8, 8, 8))
+    c[:4, :4, :4] = cq
+    c[4:, :4, 4:] = cq
+    c[4:, 4:, :4] = cq
+    return c
+
+
+_QT = _quaternion_tensor()
+_DQT = _dual_quaternion_tensor()
+# (a @ _Q_LEFT).reshape(..., 4, 4) is the matrix of q -> a q (likewise for 8).
+_Q_LEFT = np.ascontiguousarray(_QT.transpose(1, 0, 2).reshape(4, 16))
+_DQ_LEFT = np.ascontiguousarray(_DQT.transpose(1, 0, 2).reshape(8, 64))
+_Q_CONJ = np.array([1.0, -1.0, -1.0, -1.0])
+_DQ_CONJ = np.array([1.0, -1.0, -1.0, -1.0, 1.0, -1.0, -1.0, -1.0])
+_IDENTITY = np.array([1.0, 0, 0, 0, 0, 0, 0, 0])
+
+
+def _bilinear(left: np.ndarray, a: np.ndarray, b: np.ndarray, size: int) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    mat = (a @ left).reshape(*a.shape[:-1], size, size)
+    return np.matmul(mat, b[..., None])[..., 0]
+
+
+def quaternion_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Hamilton product ``p q`` of quaternions, shape (..., 4) ``(w, x, y, z)``."""
+    return _bilinear(_Q_LEFT, p, q, 4)
+
+
+def quaternion_conjugate(q: np.ndarray) -> np.ndarray:
+    """Conjugate ``(w, -x, -y, -z)`` of quaternions, shape (..., 4)."""
+    return np.asarray(q, dtype=float) * _Q_CONJ
+
+
+def dq_identity(shape: tuple[int, ...] = ()) -> np.ndarray:
+    """The identity dual quaternion ``(1, 0, 0, 0, 0, 0, 0, 0)``, shape ``shape + (8,)``."""
+    return np.broadcast_to(_IDENTITY, (*shape, 8)).copy()
+
+
+def dq_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product ``a b`` of dual quaternions, shape (..., 8); leading axes broadcast.
+
+    ``(a + eps a0)(b + eps b0) = a b + eps (a b0 + a0 b)``. As displacements, ``a b``
+    applies ``b`` first, then ``a``.
+    """
+    return _bilinear(_DQ_LEFT, a, b, 8)
+
+
+def dq_left_matrix(a: np.ndarray) -> np.ndarray:
+    """Matrix ``L(a)``, shape (..., 8, 8), with ``L(a) @ b = a b``."""
+    a = np.asarray(a, dtype=float)
+    return (a @ _DQ_LEFT).reshape(*a.shape[:-1], 8, 8)
+
+
+def dq_conjugate(q: np.ndarray) -> np.ndarray:
+    """Quaternion conjugate of both parts, shape (..., 8): the inverse of a unit ``q``."""
+    return np.asarray(q, dtype=float) * _DQ_CONJ
+
+
+def pure_dq(line: np.ndarray) -> np.ndarray:
+    """The pure dual quaternion ``(0, s, 0, s0)``, shape (..., 8), of a line or twist (..., 6)."""
+    line = np.asarray(line, dtype=float)
+    out = np.zeros((*line.shape[:-1], 8))
+    out[..., 1:4] = line[..., :3]
+    out[..., 5:8] = line[..., 3:]
+    return out
+
+
+def dq_sandwich(q: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``q x q*`` for dual quaternions ``q`` and ``x``, shape (..., 8).
+
+    For a unit ``q`` and a pure ``x`` (a line or twist) this is ``x`` moved by the
+    displacement ``q``; the result is pure for any ``q`` when ``x`` is pure.
+    """
+    return dq_multiply(dq_multiply(q, x), dq_conjugate(q))
+
+
+def dq_from_rotation_translation(q: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Pose ``q + eps (1/2) t q`` (..., 8) from a unit quaternion (..., 4) and t (..., 3)."""
+    q = np.asarray(q, dtype=float)
+    t = np.asarray(t, dtype=float)
+    q, t = np.broadcast_arrays(q, np.concatenate([np.zeros((*t.shape[:-1], 1)), t], axis=-1))
+    return np.concatenate([q, 0.5 * quaternion_multiply(t, q)], axis=-1)
+
+
+def dq_to_rotation_translation(dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation quaternion (..., 4) and translation (..., 3) of a unit dual quaternion (..., 8).
+
+    ``t = 2 q0 q*`` (vector part).
+    """
+    dq = np.asarray(dq, dtype=float)
+    q = dq[..., :4]
+    t = 2.0 * quaternion_multiply(dq[..., 4:], quaternion_conjugate(q))[..., 1:]
+    return q.copy(), t
+
+
+def dq_transform_point(dq: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Image ``R p + t`` of points (..., 3) under unit dual quaternions (..., 8)."""
+    q, t = dq_to_rotation_translation(dq)
+    return np.einsum("...ij,...j->...i", matrix_from_quaternion(q), point) + t
+
+
+def dq_transform_line(dq: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """A Plücker line or twist (..., 6) moved by unit dual quaternions (..., 8).
+
+    ``(s, s0) -> (R s, R s0 + t x R s)``, computed as ``Q S Q*``.
+    """
+    moved = dq_sandwich(dq, pure_dq(line))
+    return np.concatenate([moved[..., 1:4], moved[..., 5:8]], axis=-1)
+
+
+def dq_revolute(line: np.ndarray, theta: np.ndarray | float) -> np.ndarray:
+    """Revolute displacement ``exp(theta/2 S) = cos(theta/2) + sin(theta/2) S``, shape (..., 8).
+
+    ``line`` is a Plücker line (..., 6) ``(s, s0)`` with ``|s| = 1``, ``s.s0 = 0``;
+    ``theta`` (...) in radians, right-handed about ``s``.
+    """
+    line = np.asarray(line, dtype=float)
+    half = 0.5 * np.asarray(theta, dtype=float)[..., None]
+    out = np.sin(half) * pure_dq(line)
+    out[..., 0] = np.cos(half[..., 0])
+    return out
+
+
+def dq_prismatic(direction: np.ndarray, d: np.ndarray | float) -> np.ndarray:
+    """Prismatic displacement ``1 + eps (d/2) s``, shape (..., 8), along unit ``s`` (..., 3)."""
+    direction = np.asarray(direction, dtype=float)
+    d = np.asarray(d, dtype=float)[..., None]
+    shape = np.broadcast_shapes(direction.shape, d.shape)
+    out = np.zeros((*shape[:-1], 8))
+    out[..., 0] = 1.0
+    out[..., 5:8] = 0.5 * d * direction
+    return out
+
+
+def dq_sign_align(dq: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """``dq`` or ``-dq`` (..., 8), whichever has a real part closer to that of ``ref``.
+
+    Both signs describe the same displacement. Ties (orthogonal real parts) keep ``dq``.
+    """
+    dq = np.asarray(dq, dtype=float)
+    dot = np.sum(dq[..., :4] * np.asarray(ref, dtype=float)[..., :4], axis=-1)
+    return np.where((dot < 0.0)[..., None], -dq, dq)
+
+
+def matrix_from_quaternion(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (..., 3, 3) of quaternions (..., 4) (normalised first)."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
+
+
+def quaternion_from_matrix(matrix: np.ndarray) -> np.ndarray:
+    """Unit quaternion (..., 4) with ``w >= 0`` of rotation matrices (..., 3, 3).
+
+    Uses the eigenvector of the symmetric 4 x 4 matrix of Bar-Itzhack, so slightly
+    non-orthogonal input gives the nearest rotation's quaternion.
+    """
+    m = np.asarray(matrix, dtype=float)
+    m00, m01, m02 = m[..., 0, 0], m[..., 0, 1], m[..., 0, 2]
+    m10, m11, m12 = m[..., 1, 0], m[..., 1, 1], m[..., 1, 2]
+    m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
+    k = (
+        np.stack(
+            [
+                np.stack([m00 + m11 + m22, m21 - m12, m02 - m20, m10 - m01], -1),
+                np.stack([m21 - m12, m00 - m11 - m22, m01 + m10, m02 + m20], -1),
+                np.stack([m02 - m20, m01 + m10, m11 - m00 - m22, m12 + m21], -1),
+                np.stack([m10 - m01, m02 + m20, m12 + m21, m22 - m00 - m11], -1),
+            ],
+            axis=-2,
+        )
+        / 3.0
+    )
+    _, vectors = np.linalg.eigh(k)
+    q = vectors[..., :, -1]
+    return np.where((q[..., :1] < 0.0), -q, q)
+
+
+def quaternion_from_axis_angle(
+    axis: np.ndarray, angle: np.ndarray | float | None = None
+) -> np.ndarray:
+    """Unit quaternion (..., 4) of a rotation by ``angle`` (radians) about ``axis``.
+
+    With ``angle`` given, ``axis`` (..., 3) is any non-zero vector (normalised here).
+    Without it, ``axis`` is either (..., 4) ``(x, y, z, angle)`` or a rotation vector
+    (..., 3) whose length is the angle. A zero rotation gives ``(1, 0, 0, 0)``.
+    """
+    axis = np.asarray(axis, dtype=float)
+    if angle is None:
+        if axis.shape[-1] == 4:
+            axis, angle = axis[..., :3], axis[..., 3]
+        else:
+            angle = np.linalg.norm(axis, axis=-1)
+    angle = np.asarray(angle, dtype=float)
+    norm = np.linalg.norm(axis, axis=-1, keepdims=True)
+    unit = np.divide(axis, norm, out=np.zeros_like(axis), where=norm > 0.0)
+    half = 0.5 * angle[..., None]
+    return np.concatenate([np.cos(half), np.sin(half) * unit], axis=-1)
+
+
+def check_dual_quaternion(dq: np.ndarray, *, unit: bool = True, atol: float = 1e-6) -> np.ndarray:
+    """Return ``dq`` as a float array (..., 8); raise ``ValueError`` if it is not one.
+
+    With ``unit``: ``|q| = 1`` and ``q . q0 = 0`` within ``atol``.
+    """
+    arr = np.asarray(dq, dtype=float)
+    if arr.shape[-1:] != (8,):
+        raise ValueError(f"expected a dual quaternion of shape (..., 8), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("dual quaternion has non-finite entries")
+    if unit:
+        norm = np.linalg.norm(arr[..., :4], axis=-1)
+        dot = np.sum(arr[..., :4] * arr[..., 4:], axis=-1)
+        if np.any(np.abs(norm - 1.0) > atol) or np.any(np.abs(dot) > atol):
+            raise ValueError("dual quaternion is not a unit dual quaternion (|q| = 1, q.q0 = 0)")
+    return arr
