@@ -17,6 +17,7 @@ from handsynth.synthesis._task import (
     Task,
     VelocityState,
     load_task,
+    random_task,
     save_task,
     task_from_dict,
     task_to_dict,
@@ -473,3 +474,57 @@ def test_task_object_checks_shapes_and_units():
     filled = Task(("a", "b"), (None, None), poses, (VelocityState(1, np.ones((2, 6))),))
     assert filled.velocity_states[0].linear.shape == (2, 3)
     assert task_to_dict(filled)["fingertip"][0]["velocities"][0]["pose"] == 2
+
+
+# -- random tasks ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("topology", "n_poses", "kw"),
+    [
+        (Topology([0, 1, 1, 2, 2], [2, 1, 2, 2, 2]), 5, {}),
+        (
+            Topology([0, 1, 1], ["RP", "P", "RR"]),
+            3,
+            {"velocities": (2, 3, 3), "accelerations": (1, 3)},
+        ),
+        (Topology([0, 0, 0], [3, 3, 3]), 4, {"velocities": (1,), "accelerations": (1,)}),
+        (Topology([0], ["RRPR"]), 2, {"velocities": (2,)}),
+    ],
+)
+def test_random_task_is_solved_by_its_own_hand(topology, n_poses, kw):
+    from handsynth.synthesis._equations import DesignProblem
+
+    task, hand = random_task(topology, n_poses, seed=11, **kw)
+    assert task.edges == topology.fingertips
+    assert task.n_poses == n_poses
+    assert task.n_velocity_states == len(kw.get("velocities", ()))
+    assert task.n_acceleration_states == len(kw.get("accelerations", ()))
+    assert [v.pose + 1 for v in task.velocity_states] == list(kw.get("velocities", ()))
+    assert [a.velocity + 1 for a in task.acceleration_states] == list(kw.get("accelerations", ()))
+    assert np.all(hand.values[:, 0] == 0)
+    problem = DesignProblem(topology, task)
+    assert np.abs(problem.residual(problem.pack(hand))).max() < 1e-12
+
+
+def test_random_task_is_deterministic_and_round_trips(tmp_path):
+    topology = Topology([0, 1, 1], [2, 2, 2])
+    a, hand_a = random_task(topology, 3, velocities=(2,), seed=4)
+    b, hand_b = random_task(topology, 3, velocities=(2,), seed=4)
+    c, _ = random_task(topology, 3, velocities=(2,), seed=5)
+    assert a.isclose(b, tol=0) and np.array_equal(hand_a.axes, hand_b.axes)
+    assert not a.isclose(c)
+    save_task(a, tmp_path / "r.toml")
+    assert load_task(tmp_path / "r.toml").isclose(a, tol=1e-12)
+
+
+def test_random_task_arguments_are_checked():
+    from handsynth.errors import InputError
+
+    topology = Topology([0, 1, 1], [2, 2, 2])
+    with pytest.raises(InputError, match="pose 4"):
+        random_task(topology, 3, velocities=(4,))
+    with pytest.raises(InputError, match="velocity state 2"):
+        random_task(topology, 3, velocities=(2,), accelerations=(2,))
+    with pytest.raises(InputError, match="at least one pose"):
+        random_task(topology, 0)

@@ -1,0 +1,159 @@
+"""``handsynth task``: make random tasks and check task files.
+
+handsynth task random --topology "2-(1-(2,2),2)" --poses 5 [--velocities 2,3]
+                      [--accelerations 1] [--seed S] [--scale X] -o task.toml
+handsynth task check task.toml [--topology T]
+"""
+
+from __future__ import annotations
+
+import argparse
+import warnings
+
+from handsynth.errors import InputError
+from handsynth.synthesis._task import load_task, random_task, save_task
+from handsynth.topology import Topology
+
+
+def parse_topology_argument(text: str) -> Topology:
+    """A topology from the command line: notation (``2-(1-(2,2),2)``) or the two arrays
+    separated by a semicolon (``"0,1,1,2,2;2,1,2,2,2"``)."""
+    if ";" in text:
+        from handsynth.topology._notation import topology_from_arrays
+
+        parents, _, joints = text.partition(";")
+        return topology_from_arrays(parents, joints)
+    from handsynth.topology._notation import parse_topology
+
+    return parse_topology(text.strip())
+
+
+def parse_number_list(text: str, what: str) -> tuple[int, ...]:
+    """``"2,3"`` -> ``(2, 3)``; an empty string gives ``()``."""
+    items = [s for s in text.replace(" ", ",").split(",") if s]
+    try:
+        return tuple(int(s) for s in items)
+    except ValueError:
+        raise InputError(
+            f"{what} must be whole numbers separated by commas, got {text!r}"
+        ) from None
+
+
+def _format_notation(topology: Topology) -> str:
+    from handsynth.topology._notation import format_topology
+
+    return format_topology(topology)
+
+
+def _random(args: argparse.Namespace) -> int:
+    topology = parse_topology_argument(args.topology)
+    velocities = parse_number_list(args.velocities, "--velocities")
+    accelerations = parse_number_list(args.accelerations, "--accelerations")
+    task, _ = random_task(
+        topology,
+        args.poses,
+        velocities=velocities,
+        accelerations=accelerations,
+        seed=args.seed,
+        scale=args.scale,
+    )
+    notation = _format_notation(topology)
+    command = f'handsynth task random --topology "{notation}" --poses {args.poses}'
+    if velocities:
+        command += f" --velocities {','.join(map(str, velocities))}"
+    if accelerations:
+        command += f" --accelerations {','.join(map(str, accelerations))}"
+    command += f" --seed {args.seed}"
+    if args.scale != 1.0:
+        command += f" --scale {args.scale:g}"
+    header = (
+        f"A random task for the topology {notation}: {task.summary()}.\n"
+        f"Made by: {command}\n"
+        "A random hand of this topology performs it exactly (its joint axes through a\n"
+        f"ball of radius {args.scale:g} about the origin), so it has a real solution."
+    )
+    save_task(task, args.output, header=header)
+    print(f"wrote {args.output}: {task.summary()}")
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        task = load_task(args.file)
+    print(f"{args.file}: {task.summary()}")
+    for note in task.notes:
+        print(f"note: {note}")
+    if args.topology is None:
+        return 0
+    from handsynth.topology._solvability import positions_text, solvability, tree_positions
+
+    topology = parse_topology_argument(args.topology)
+    task = task.for_topology(topology)
+    notation = _format_notation(topology)
+    pairs = ", ".join(f"{n!r} -> edge {e}" for n, e in zip(task.names, task.edges, strict=True))
+    print(f"topology {notation}: {pairs}")
+    m = task.n_conditions
+    tree_m = tree_positions(topology)
+    report = solvability(topology, positions=m)
+    if not report.solvable:
+        listed = "; ".join(
+            f"{s.notation} (m = {positions_text(s.positions)})" for s in report.overconstrained
+        )
+        print(f"overconstrained for m = {m}: {listed}")
+        return 1
+    if tree_m > m:
+        print(
+            f"solvable: m = {m} is less than the tree's m = {positions_text(tree_m)}, "
+            "so the design keeps free parameters"
+        )
+    else:
+        print(f"solvable: m = {m} matches the tree's m = {positions_text(tree_m)}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``handsynth task`` with its sub-commands ``random`` and ``check``."""
+    parser = subparsers.add_parser(
+        "task",
+        help="make a random task or check a task file",
+        description="Make random tasks (from a random hand, so they have a solution) "
+        "and check task files.",
+    )
+    sub = parser.add_subparsers(dest="task_command", metavar="ACTION", required=True)
+
+    rand = sub.add_parser(
+        "random",
+        help="write the task of a random hand of a topology",
+        description="Write a task that a random hand of the topology performs: random "
+        "joint axes, joint values, fingertip frames and rates, then forward kinematics.",
+    )
+    rand.add_argument("--topology", required=True, help='notation, e.g. "2-(1-(2,2),2)"')
+    rand.add_argument("--poses", type=int, required=True, help="number of poses")
+    rand.add_argument(
+        "--velocities",
+        default="",
+        metavar="K,K,...",
+        help="poses (1-based) of the velocity states, one state each: 2,3 or 2,2",
+    )
+    rand.add_argument(
+        "--accelerations",
+        default="",
+        metavar="R,R,...",
+        help="velocity states (1-based, in --velocities order) that get an acceleration",
+    )
+    rand.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    rand.add_argument("--scale", type=float, default=1.0, help="size of the hand (default 1)")
+    rand.add_argument("-o", "--output", required=True, help="task file to write (.toml or .json)")
+    rand.set_defaults(func=_random)
+
+    check = sub.add_parser(
+        "check",
+        help="validate a task file and summarise it",
+        description="Validate a task file and summarise it; with --topology also match "
+        "its fingertips to the topology and check solvability for the task's m. Exit "
+        "status 1 when the topology is overconstrained for the task.",
+    )
+    check.add_argument("file", help="task file (.toml or .json)")
+    check.add_argument("--topology", help='notation, e.g. "2-(1-(2,2),2)"')
+    check.set_defaults(func=_check)

@@ -1,0 +1,356 @@
+"""The design file ``design.json`` (schema ``handsynth.design/1``): writer and reader.
+
+Structure (SPEC.md, "Files the tool reads and writes")::
+
+    {
+      "schema": "handsynth.design/1",
+      "topology": {"parents": [0, 1, 1, 2, 2], "joints": [2, 1, 2, 2, 2],
+                   "notation": "2-(1-(2,2),2)"},
+      "task": {"fingertip": [...]},          # the task-file structure, each with its edge
+      "counts": {"equations": 96, "unknowns": 90, "independent_task_equations": 72,
+                 "constraint_equations": 18, "free_parameters": 0},
+      "solutions": [
+        {"residual": 1e-12, "start": 3, "elapsed": 0.8,
+         "joints": [{"edge": 1, "index": 1, "type": "R",
+                     "direction": [sx, sy, sz], "moment": [s0x, s0y, s0z],
+                     "values": [0.0, ...],        # one per pose, the first 0
+                     "rates": [...],              # one per velocity state
+                     "accelerations": [...]},     # one per acceleration state
+                    ...]},
+        ...
+      ],
+      "run": {"method": "default", "seed": 0, "status": "solved", "n_starts": 12,
+              "elapsed": 3.1, "n_solutions": 1, "time_limit": 60.0,
+              "best_residual": 1e-12, "message": "...", "version": "0.1.0"}
+    }
+
+Joint order: edge by edge in increasing edge number, root side first within an edge;
+``direction`` and ``moment`` are the Plücker line ``(s, s0)`` of the axis at the reference
+pose (task pose 1) in the fixed frame. ``joints`` of the topology are counts for
+all-revolute edges and type strings (``"RP"``) otherwise.
+
+The file is written atomically (a temporary file in the same folder, then renamed), so a
+run interrupted at any moment leaves the last complete file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, is_dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from handsynth import __version__
+from handsynth.errors import HandsynthError, InputError, TopologyError
+from handsynth.synthesis._equations import DesignVariables
+from handsynth.synthesis._task import Task, task_from_dict, task_to_dict
+from handsynth.topology import Topology
+
+SCHEMA = "handsynth.design/1"
+
+_COUNT_KEYS = (
+    "equations",
+    "unknowns",
+    "independent_task_equations",
+    "constraint_equations",
+    "free_parameters",
+)
+_JOINT_KEYS = ("edge", "index", "type", "direction", "moment", "values", "rates", "accelerations")
+
+
+@dataclass(frozen=True)
+class DesignSolution:
+    """One solution of a design file.
+
+    Attributes
+    ----------
+    variables : DesignVariables
+        Axes (n, 6) at the reference pose, joint values (n, m), rates (n, m_v) and
+        accelerations (n, m_a), joints in topology order.
+    residual : float
+        Largest task-equation residual of the solution.
+    start : int or None
+        The solver start that found it.
+    elapsed : float or None
+        Seconds into the run when it was found.
+    """
+
+    variables: DesignVariables
+    residual: float
+    start: int | None = None
+    elapsed: float | None = None
+
+
+@dataclass(frozen=True)
+class Design:
+    """The contents of a design file.
+
+    Attributes
+    ----------
+    topology : Topology
+    notation : str
+        The topology's notation as written in the file.
+    task : Task
+        The task, fingertips in topology order.
+    counts : dict of str to int
+        Equation and unknown counts (keys as :class:`DesignCounts`).
+    solutions : tuple of DesignSolution
+    run : dict
+        Run metadata: method, seed, status, n_starts, elapsed, n_solutions, time_limit,
+        best_residual, message, version.
+    """
+
+    topology: Topology
+    notation: str
+    task: Task
+    counts: dict[str, int]
+    solutions: tuple[DesignSolution, ...] = ()
+    run: dict[str, Any] = field(default_factory=dict)
+
+
+def joint_records(topology: Topology, variables: DesignVariables) -> list[dict[str, Any]]:
+    """The ``joints`` list of one solution: per joint in topology order, ``edge``,
+    ``index`` (1-based in its edge), ``type``, ``direction`` (s) and ``moment`` (s0) at
+    the reference pose, ``values`` (one per pose), ``rates``, ``accelerations``."""
+    axes = np.asarray(variables.axes, dtype=float)
+    values = np.asarray(variables.values, dtype=float)
+    rates = np.asarray(variables.rates, dtype=float).reshape(len(axes), -1)
+    accelerations = np.asarray(variables.accelerations, dtype=float).reshape(len(axes), -1)
+    records = []
+    n = 0
+    for edge, types in enumerate(topology.joints, start=1):
+        for index, kind in enumerate(types, start=1):
+            records.append(
+                {
+                    "edge": edge,
+                    "index": index,
+                    "type": kind,
+                    "direction": _floats(axes[n, :3]),
+                    "moment": _floats(axes[n, 3:]),
+                    "values": _floats(values[n]),
+                    "rates": _floats(rates[n]),
+                    "accelerations": _floats(accelerations[n]),
+                }
+            )
+            n += 1
+    return records
+
+
+def topology_record(topology: Topology) -> dict[str, Any]:
+    """``parents``, ``joints`` (counts for all-revolute edges) and ``notation``."""
+    from handsynth.topology._notation import format_topology
+
+    joints: list[int | str] = [len(t) if set(t) == {"R"} else t for t in topology.joints]
+    return {
+        "parents": list(topology.parents),
+        "joints": joints,
+        "notation": format_topology(topology),
+    }
+
+
+def counts_record(counts: Any) -> dict[str, int]:
+    """The ``counts`` entry from a :class:`DesignCounts` or a mapping of the same keys."""
+    if is_dataclass(counts) and not isinstance(counts, type):
+        counts = asdict(counts)
+    return {k: int(counts[k]) for k in _COUNT_KEYS if k in counts}
+
+
+def design_to_dict(design: Design) -> dict[str, Any]:
+    """The JSON document of a design (see the module docstring)."""
+    topo = topology_record(design.topology)
+    topo["notation"] = design.notation or topo["notation"]
+    return {
+        "schema": SCHEMA,
+        "topology": topo,
+        "task": task_to_dict(design.task),
+        "counts": counts_record(design.counts),
+        "solutions": [
+            {
+                "residual": _float(s.residual),
+                "start": s.start,
+                "elapsed": None if s.elapsed is None else _float(s.elapsed),
+                "joints": joint_records(design.topology, s.variables),
+            }
+            for s in design.solutions
+        ],
+        "run": {"version": __version__, **_plain(design.run)},
+    }
+
+
+def write_design(design: Design, path: str | Path) -> None:
+    """Write ``design`` to ``path`` as JSON, atomically (temporary file + rename)."""
+    path = Path(path)
+    text = json.dumps(design_to_dict(design), indent=1, allow_nan=False) + "\n"
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def read_design(path: str | Path) -> Design:
+    """Read and validate a design file; :class:`InputError` names the file and the entry
+    that is wrong."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            f"{path}: invalid JSON: {exc.msg} (line {exc.lineno}, column {exc.colno})"
+        ) from None
+    return design_from_dict(data, source=str(path))
+
+
+def design_from_dict(data: Any, *, source: str = "design") -> Design:
+    """A :class:`Design` from the JSON document, validating the schema."""
+
+    def fail(message: str) -> InputError:
+        return InputError(f"{source}: {message}")
+
+    if not isinstance(data, Mapping):
+        raise fail("a design file is a JSON object")
+    if data.get("schema") != SCHEMA:
+        raise fail(f"schema is {data.get('schema')!r}, expected {SCHEMA!r}")
+    for key in ("topology", "task", "counts", "solutions"):
+        if key not in data:
+            raise fail(f"no {key!r} entry")
+    topo = data["topology"]
+    if not isinstance(topo, Mapping) or "parents" not in topo or "joints" not in topo:
+        raise fail("topology needs 'parents' and 'joints'")
+    try:
+        topology = Topology(topo["parents"], topo["joints"])
+    except TopologyError as exc:
+        raise fail(f"topology: {exc}") from None
+    notation = topo.get("notation", "")
+    if not isinstance(notation, str):
+        raise fail("topology notation must be a string")
+    try:
+        task = task_from_dict(data["task"], source=f"{source}: task").for_topology(topology)
+    except HandsynthError as exc:
+        raise fail(str(exc).removeprefix(f"{source}: ")) from None
+    counts = data["counts"]
+    if not isinstance(counts, Mapping) or any(
+        not isinstance(counts.get(k), int) or isinstance(counts.get(k), bool) for k in _COUNT_KEYS
+    ):
+        raise fail(f"counts need whole numbers {', '.join(_COUNT_KEYS)}")
+    if not isinstance(data["solutions"], list):
+        raise fail("solutions must be a list")
+    solutions = tuple(
+        _read_solution(entry, topology, task, f"solution {n}", fail)
+        for n, entry in enumerate(data["solutions"], start=1)
+    )
+    run = data.get("run", {})
+    if not isinstance(run, Mapping):
+        raise fail("run must be an object")
+    return Design(
+        topology=topology,
+        notation=notation,
+        task=task,
+        counts={k: int(counts[k]) for k in _COUNT_KEYS},
+        solutions=solutions,
+        run=dict(run),
+    )
+
+
+def _read_solution(
+    entry: Any, topology: Topology, task: Task, what: str, fail: Any
+) -> DesignSolution:
+    if not isinstance(entry, Mapping) or "joints" not in entry or "residual" not in entry:
+        raise fail(f"{what} needs 'residual' and 'joints'")
+    residual = _number(entry["residual"], f"{what}: residual", fail)
+    joints = entry["joints"]
+    n = topology.n_joints
+    if not isinstance(joints, list) or len(joints) != n:
+        got = len(joints) if isinstance(joints, list) else "no list of"
+        raise fail(f"{what} has {got} joints, the topology has {n}")
+    expected = [
+        (e, i, t) for e, types in enumerate(topology.joints, 1) for i, t in enumerate(types, 1)
+    ]
+    sizes = {
+        "direction": 3,
+        "moment": 3,
+        "values": task.n_poses,
+        "rates": task.n_velocity_states,
+        "accelerations": task.n_acceleration_states,
+    }
+    arrays: dict[str, list[list[float]]] = {k: [] for k in sizes}
+    for (edge, index, kind), joint in zip(expected, joints, strict=True):
+        where = f"{what}, joint {index} of edge {edge}"
+        if not isinstance(joint, Mapping):
+            raise fail(f"{where} must be an object")
+        unknown = [k for k in joint if k not in _JOINT_KEYS]
+        if unknown:
+            raise fail(f"{where}: unknown key {unknown[0]!r}")
+        if (joint.get("edge"), joint.get("index"), joint.get("type")) != (edge, index, kind):
+            raise fail(
+                f"{where}: expected edge {edge}, index {index}, type {kind!r}, got "
+                f"edge {joint.get('edge')!r}, index {joint.get('index')!r}, "
+                f"type {joint.get('type')!r}"
+            )
+        for key, size in sizes.items():
+            values = joint.get(key, [] if size == 0 else None)
+            if not isinstance(values, list) or len(values) != size:
+                raise fail(f"{where}: {key} must be a list of {size} numbers")
+            arrays[key].append([_number(v, f"{where}: {key}", fail) for v in values])
+    axes = np.concatenate([np.array(arrays["direction"]), np.array(arrays["moment"])], axis=1)
+    variables = DesignVariables(
+        axes=axes,
+        values=np.array(arrays["values"]).reshape(n, task.n_poses),
+        rates=np.array(arrays["rates"]).reshape(n, task.n_velocity_states),
+        accelerations=np.array(arrays["accelerations"]).reshape(n, task.n_acceleration_states),
+    )
+    start = entry.get("start")
+    elapsed = entry.get("elapsed")
+    return DesignSolution(
+        variables=variables,
+        residual=residual,
+        start=int(start) if isinstance(start, int) else None,
+        elapsed=float(elapsed) if isinstance(elapsed, (int, float)) else None,
+    )
+
+
+def _number(value: Any, what: str, fail: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise fail(f"{what}: {value!r} is not a finite number")
+    return float(value)
+
+
+def _float(x: float) -> float:
+    x = float(x)
+    return x if math.isfinite(x) else None  # type: ignore[return-value]
+
+
+def _floats(values: np.ndarray) -> list[float]:
+    return [float(v) + 0.0 for v in np.asarray(values, dtype=float).ravel()]
+
+
+def _plain(value: Any) -> Any:
+    """JSON-ready copy: numpy scalars and arrays to Python numbers, non-finite to None."""
+    if is_dataclass(value) and not isinstance(value, type):
+        value = asdict(value)
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float):
+        return _float(value)
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        return [_plain(v) for v in value]
+    return value
