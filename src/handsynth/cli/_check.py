@@ -1,0 +1,189 @@
+"""``handsynth check``: solvability and mobility of one topology.
+
+handsynth check TOPOLOGY | --parents 0,1,1 --joints 2,1,1
+                [--positions M] [--contact C] [--mobility M|M+]
+                [--palm-mobility V|V+|PALM:V[+],...] [--format text|json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from handsynth.errors import InputError
+from handsynth.topology._check import CheckResult, check_topology
+from handsynth.topology._mobility import (
+    MobilityRequirement,
+    MobilitySubgraph,
+    parse_contact,
+    parse_mobility,
+    parse_palm_mobility,
+)
+from handsynth.topology._model import Topology, format_edge_joints
+from handsynth.topology._solvability import Positions, positions_text
+
+#: Most root-to-fingertips subgraphs the text output lists one by one.
+TEXT_SUBGRAPH_LINES = 31
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``check`` sub-command."""
+    parser = subparsers.add_parser(
+        "check",
+        help="solvability and mobility of one topology",
+        description="Check whether a topology is solvable (every subgraph can take the "
+        "task's number of positions) and, with a contact type, the mobility of a grasped "
+        "object. The topology is notation (2R-(2R,R-(3R,3R,3R),2R), 2-(1-(2,2),2)) or "
+        "the two arrays.",
+    )
+    parser.add_argument("topology", nargs="?", help="topology in notation, e.g. 2-(1-(2,2),2)")
+    parser.add_argument("--parents", help="parent-pointer array, e.g. 0,1,1,2,2")
+    parser.add_argument("--joints", help="joint array (counts or types), e.g. 2,1,2,2,2")
+    parser.add_argument(
+        "--positions",
+        metavar="M",
+        help="number of task positions to check against (default: m of the whole tree); "
+        "an integer or a rational such as 27/7",
+    )
+    parser.add_argument(
+        "--contact",
+        metavar="C",
+        help="degrees of freedom each fingertip contact leaves (3 point contact with "
+        "friction, 2 soft finger): one value, or a comma list, one per fingertip",
+    )
+    parser.add_argument(
+        "--mobility", metavar="M|M+", help="required object mobility: exactly M, or M+ at least"
+    )
+    parser.add_argument(
+        "--palm-mobility",
+        metavar="V|V+",
+        help="required mobility of every palm subtree (V exactly, V+ at least), or per "
+        "palm by edge number: 3:5,4:3+ (default: at least the overall M)",
+    )
+    parser.add_argument("--format", choices=("text", "json"), default="text")
+    parser.set_defaults(func=run)
+
+
+def topology_from_args(args: argparse.Namespace) -> Topology:
+    """The topology from ``TOPOLOGY`` or ``--parents`` / ``--joints``."""
+    from handsynth.topology._notation import parse_topology, topology_from_arrays
+
+    arrays = args.parents is not None or args.joints is not None
+    if args.topology is not None and arrays:
+        raise InputError("give the topology either in notation or as --parents/--joints")
+    if args.topology is not None:
+        return parse_topology(args.topology.strip())
+    if not arrays:
+        raise InputError("no topology: give it in notation or as --parents and --joints")
+    if args.parents is None or args.joints is None:
+        raise InputError("--parents and --joints go together")
+    return topology_from_arrays(args.parents, args.joints)
+
+
+def requirement_from_args(args: argparse.Namespace) -> MobilityRequirement | None:
+    """The mobility requirement from ``--contact``, ``--mobility``, ``--palm-mobility``."""
+    if args.contact is None:
+        for option, value in (
+            ("--mobility", args.mobility),
+            ("--palm-mobility", args.palm_mobility),
+        ):
+            if value is not None:
+                raise InputError(f"{option} needs --contact (the fingertip contact type)")
+        return None
+    contact = parse_contact(args.contact)
+    mobility, exact = (None, True) if args.mobility is None else parse_mobility(args.mobility)
+    palm, palm_exact = (
+        (None, True) if args.palm_mobility is None else parse_palm_mobility(args.palm_mobility)
+    )
+    return MobilityRequirement(contact, mobility, exact, palm, palm_exact)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``handsynth check``."""
+    topology = topology_from_args(args)
+    requirement = requirement_from_args(args)
+    result = check_topology(topology, positions=args.positions, requirement=requirement)
+    if args.format == "json":
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        print(format_check(result))
+    return 0
+
+
+def _positions(value: Positions) -> str:
+    """``7``, ``27/7 (3.857)`` or ``inf``."""
+    text = positions_text(value)
+    return f"{text} ({float(value):.4g})" if "/" in text else text
+
+
+def _array(values) -> str:
+    return ",".join(str(v) for v in values)
+
+
+def format_check(result: CheckResult) -> str:
+    """Readable text form of a :class:`CheckResult`."""
+    topo = result.topology
+    joints = _array(format_edge_joints(t, numeric=True) for t in topo.joints)
+    lines = [
+        f"topology    {result.notation}",
+        f"arrays      parents {_array(topo.parents)}; joints {joints}",
+        f"            {topo.n_edges} edges, {topo.n_joints} joints, "
+        f"{topo.n_fingertips} fingertips, palms {_array(topo.palms) or 'none'}, "
+        f"{'a wrist' if topo.has_wrist else 'no wrist'}",
+    ]
+    m = _positions(result.tree_positions)
+    if result.positions_match:
+        lines.append(f"positions   m = {m}")
+    else:
+        lines.append(
+            f"positions   M = {_positions(result.positions)} given; the tree's own m = {m}"
+        )
+    report = result.solvability
+    verdict = "yes" if report.solvable else "NO"
+    lines.append(
+        f"solvable    {verdict} for M = {_positions(report.positions)} "
+        f"({report.subgraphs_examined} subgraphs)"
+    )
+    if not report.solvable:
+        more = "" if report.complete else " (one witness; more may exist)"
+        lines.append(f"overconstrained subgraphs (m < M){more}:")
+        for s in report.overconstrained:
+            tips = ", ".join("root" if t == 0 else f"fingertip {t}" for t in s.terminals)
+            lines.append(f"  {s.notation:<28} m = {positions_text(s.positions):<6} joins {tips}")
+    if result.mobility is not None:
+        lines.extend(_mobility_lines(result))
+    return "\n".join(lines)
+
+
+def _mobility_lines(result: CheckResult) -> list[str]:
+    mob = result.mobility
+    assert mob is not None
+    lines = [
+        f"mobility    contact {_array(mob.contact)}: M = {mob.M}, locked-joints M' = {mob.M_locked}"
+    ]
+    n = len(mob.subgraphs)
+    loop = "none" if mob.max_loop_M_locked is None else str(mob.max_loop_M_locked)
+    lines.append(
+        f"subgraphs   root to fingertips: least M = {mob.min_subgraph_M}, "
+        f"largest M' with 2+ fingertips = {loop}"
+    )
+    if mob.subgraphs_complete and n <= TEXT_SUBGRAPH_LINES:
+        lines.extend(_figure_line(s) for s in mob.subgraphs)
+    else:
+        lines.append(f"  ({2 ** len(mob.contact) - 1} subgraphs; --format json lists them)")
+    if mob.palms:
+        lines.append("palms       subtree below each palm (palm = its edge number):")
+        lines.extend(_figure_line(p) for p in mob.palms)
+    req = result.requirement
+    assert req is not None
+    if result.mobility_ok:
+        lines.append(f"requirement {req.describe()}: met")
+    else:
+        lines.append(f"requirement {req.describe()}: NOT met")
+        lines.extend(f"  - {r}" for r in result.mobility_reasons)
+    return lines
+
+
+def _figure_line(s: MobilitySubgraph) -> str:
+    head = f"palm {s.palm}" if s.palm is not None else f"fingertips {_array(s.fingertips)}"
+    return f"  {head:<18} {s.notation:<28} M = {s.M:<4} M' = {s.M_locked}"
