@@ -1,5 +1,6 @@
 """Dimensional synthesis: tasks, design equations, solvers, verification, design files."""
 
+from handsynth.synthesis._equations import DesignCounts, DesignProblem, DesignVariables
 from handsynth.synthesis._task import (
     AccelerationState,
     Task,
@@ -8,12 +9,18 @@ from handsynth.synthesis._task import (
     random_task,
     save_task,
 )
+from handsynth.synthesis._verify import verify, verify_details
 
 __all__ = [
     "AccelerationState",
+    "DesignCounts",
+    "DesignProblem",
+    "DesignVariables",
     "Task",
     "VelocityState",
     "load_task",
     "random_task",
     "save_task",
+    "verify",
+    "verify_details",
 ]
