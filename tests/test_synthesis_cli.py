@@ -35,7 +35,7 @@ def test_task_random_writes_a_task_of_a_random_hand(tmp_path, capsys):
     )
     assert task.isclose(expected, tol=1e-12)
     header = path.read_text().splitlines()[0]
-    assert header.startswith("# A random task for the topology 2R-(R-(2R,2R),2R)")
+    assert header == "# A random task for the topology 2-(1-(2,2),2):"
 
 
 def test_task_random_json(tmp_path, capsys):

@@ -528,3 +528,12 @@ def test_random_task_arguments_are_checked():
         random_task(topology, 3, velocities=(2,), accelerations=(2,))
     with pytest.raises(InputError, match="at least one pose"):
         random_task(topology, 0)
+
+
+def test_paper_example_task_is_the_committed_random_task():
+    """examples/paper_example_task.toml is what its header's command writes."""
+    task = load_task(EXAMPLES / "paper_example_task.toml")
+    paper = Topology([0, 1, 1, 2, 2], [2, 1, 2, 2, 2])
+    expected, _ = random_task(paper, 5, seed=0)
+    assert task.isclose(expected, tol=1e-13)
+    assert "--poses 5 --seed 0" in (EXAMPLES / "paper_example_task.toml").read_text()

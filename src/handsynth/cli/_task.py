@@ -39,10 +39,10 @@ def parse_number_list(text: str, what: str) -> tuple[int, ...]:
         ) from None
 
 
-def _format_notation(topology: Topology) -> str:
+def _format_notation(topology: Topology, *, numeric: bool = False) -> str:
     from handsynth.topology._notation import format_topology
 
-    return format_topology(topology)
+    return format_topology(topology, numeric=numeric)
 
 
 def _random(args: argparse.Namespace) -> int:
@@ -57,7 +57,7 @@ def _random(args: argparse.Namespace) -> int:
         seed=args.seed,
         scale=args.scale,
     )
-    notation = _format_notation(topology)
+    notation = _format_notation(topology, numeric=True)
     command = f'handsynth task random --topology "{notation}" --poses {args.poses}'
     if velocities:
         command += f" --velocities {','.join(map(str, velocities))}"
@@ -67,7 +67,7 @@ def _random(args: argparse.Namespace) -> int:
     if args.scale != 1.0:
         command += f" --scale {args.scale:g}"
     header = (
-        f"A random task for the topology {notation}: {task.summary()}.\n"
+        f"A random task for the topology {notation}:\n{task.summary()}.\n"
         f"Made by: {command}\n"
         "A random hand of this topology performs it exactly (its joint axes through a\n"
         f"ball of radius {args.scale:g} about the origin), so it has a real solution."

@@ -49,7 +49,7 @@ import numpy as np
 
 from handsynth import __version__
 from handsynth.errors import HandsynthError, InputError, TopologyError
-from handsynth.synthesis._equations import DesignVariables
+from handsynth.synthesis._equations import DesignProblem, DesignVariables
 from handsynth.synthesis._task import Task, task_from_dict, task_to_dict
 from handsynth.topology import Topology
 
@@ -115,34 +115,6 @@ class Design:
     run: dict[str, Any] = field(default_factory=dict)
 
 
-def joint_records(topology: Topology, variables: DesignVariables) -> list[dict[str, Any]]:
-    """The ``joints`` list of one solution: per joint in topology order, ``edge``,
-    ``index`` (1-based in its edge), ``type``, ``direction`` (s) and ``moment`` (s0) at
-    the reference pose, ``values`` (one per pose), ``rates``, ``accelerations``."""
-    axes = np.asarray(variables.axes, dtype=float)
-    values = np.asarray(variables.values, dtype=float)
-    rates = np.asarray(variables.rates, dtype=float).reshape(len(axes), -1)
-    accelerations = np.asarray(variables.accelerations, dtype=float).reshape(len(axes), -1)
-    records = []
-    n = 0
-    for edge, types in enumerate(topology.joints, start=1):
-        for index, kind in enumerate(types, start=1):
-            records.append(
-                {
-                    "edge": edge,
-                    "index": index,
-                    "type": kind,
-                    "direction": _floats(axes[n, :3]),
-                    "moment": _floats(axes[n, 3:]),
-                    "values": _floats(values[n]),
-                    "rates": _floats(rates[n]),
-                    "accelerations": _floats(accelerations[n]),
-                }
-            )
-            n += 1
-    return records
-
-
 def topology_record(topology: Topology) -> dict[str, Any]:
     """``parents``, ``joints`` (counts for all-revolute edges) and ``notation``."""
     from handsynth.topology._notation import format_topology
@@ -166,6 +138,7 @@ def design_to_dict(design: Design) -> dict[str, Any]:
     """The JSON document of a design (see the module docstring)."""
     topo = topology_record(design.topology)
     topo["notation"] = design.notation or topo["notation"]
+    problem = DesignProblem(design.topology, design.task)
     return {
         "schema": SCHEMA,
         "topology": topo,
@@ -176,7 +149,7 @@ def design_to_dict(design: Design) -> dict[str, Any]:
                 "residual": _float(s.residual),
                 "start": s.start,
                 "elapsed": None if s.elapsed is None else _float(s.elapsed),
-                "joints": joint_records(design.topology, s.variables),
+                "joints": problem.design_joints(s.variables),
             }
             for s in design.solutions
         ],
@@ -333,10 +306,6 @@ def _number(value: Any, what: str, fail: Any) -> float:
 def _float(x: float) -> float:
     x = float(x)
     return x if math.isfinite(x) else None  # type: ignore[return-value]
-
-
-def _floats(values: np.ndarray) -> list[float]:
-    return [float(v) + 0.0 for v in np.asarray(values, dtype=float).ravel()]
 
 
 def _plain(value: Any) -> Any:

@@ -1,0 +1,87 @@
+"""``handsynth synthesize``: dimensional synthesis of a topology for a task file.
+
+    handsynth synthesize TASK --topology T [--solutions N] [--time-limit S] [--seed S]
+                         [--method M] -o design.json [--equations FILE] [--resume] [--force]
+
+Exit status: 0 with at least one solution, 1 when none was found, 2 for bad input, 130
+when interrupted (the design file keeps the solutions found; continue with --resume).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from handsynth._progress import ProgressBar
+from handsynth.cli._task import parse_topology_argument
+
+
+def _synthesize(args: argparse.Namespace) -> int:
+    from handsynth.synthesis._synthesize import synthesize
+    from handsynth.synthesis._task import load_task
+
+    topology = parse_topology_argument(args.topology)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the report lists the task's notes
+        task = load_task(args.task)
+    bar = ProgressBar(total=args.solutions, description="synthesis", unit=" solutions")
+    try:
+        with bar:
+            report = synthesize(
+                topology,
+                task,
+                n_solutions=args.solutions,
+                time_limit=args.time_limit,
+                seed=args.seed,
+                method=args.method,
+                output=args.output,
+                resume=args.resume,
+                force=args.force,
+                equations=args.equations,
+                progress=bar,
+            )
+    except KeyboardInterrupt:
+        print(
+            f"handsynth synthesize: interrupted; the solutions found so far are in "
+            f"{args.output} (continue with --resume)",
+            file=sys.stderr,
+        )
+        return 130
+    print(report.summary())
+    return 0 if report.solutions else 1
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add ``handsynth synthesize``."""
+    parser = subparsers.add_parser(
+        "synthesize",
+        help="find joint axes so that every fingertip reaches every task pose",
+        description="Dimensional synthesis: check solvability for the task's m (poses + "
+        "velocity states + acceleration states), then solve the design equations and "
+        "write the design file after every solution found. Exit status 0 with a "
+        "solution, 1 with none, 2 on bad input, 130 when interrupted.",
+    )
+    parser.add_argument("task", metavar="TASK", help="task file (.toml or .json)")
+    parser.add_argument("--topology", required=True, help='notation, e.g. "2-(1-(2,2),2)"')
+    parser.add_argument(
+        "--solutions", type=int, default=1, metavar="N", help="distinct solutions wanted (1)"
+    )
+    parser.add_argument(
+        "--time-limit", type=float, default=60.0, metavar="S", help="seconds (default 60)"
+    )
+    parser.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
+    parser.add_argument(
+        "--method", default="default", metavar="M", help='solver method ("default", "ga-lm")'
+    )
+    parser.add_argument("-o", "--output", required=True, help="design file to write (JSON)")
+    parser.add_argument("--equations", metavar="FILE", help="also write the design equations")
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run recorded in the design file"
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="solve even when the topology is overconstrained for the task (a best fit)",
+    )
+    parser.set_defaults(func=_synthesize)

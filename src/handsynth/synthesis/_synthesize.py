@@ -1,0 +1,451 @@
+"""The dimensional-synthesis workflow: check, count, solve, write the design file.
+
+:func:`synthesize` takes a topology and a task and
+
+1. puts the task's fingertips in topology order (:meth:`Task.for_topology`);
+2. checks solvability against the task's ``m`` (poses + velocity states + acceleration
+   states): an overconstrained subgraph is named and the run refused with
+   :class:`OverconstrainedError` unless ``force`` (then the best fit is reported with its
+   residual); with fewer conditions than the tree takes, the design keeps free
+   parameters and the report says how many;
+3. builds the design equations (:class:`DesignProblem`), reports their counts and
+   writes them to a file when asked (the paper's Design Synthesis File);
+4. runs the solver, writing the design file (``design.json``) atomically after every
+   solution found, so an interrupted run keeps its solutions; ``resume`` reads that file
+   back, checks it is the same topology and task, and continues from its starts.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from handsynth.errors import InputError, OverconstrainedError, SynthesisError
+from handsynth.synthesis._design_file import (
+    Design,
+    DesignSolution,
+    counts_record,
+    read_design,
+    write_design,
+)
+from handsynth.synthesis._equations import DesignCounts, DesignProblem
+from handsynth.synthesis._task import Task, load_task
+from handsynth.topology import Topology
+
+#: Status of a run: the solver's ("solved", "time_limit", "no_solution"), or
+#: "interrupted" (KeyboardInterrupt), "running" (written before the solver starts) and
+#: "resumed" (nothing left to do: the file already has the solutions asked for).
+STATUSES = ("solved", "time_limit", "no_solution", "interrupted", "running", "resumed")
+
+
+@dataclass(frozen=True)
+class SynthesisReport:
+    """What a synthesis run did.
+
+    Attributes
+    ----------
+    topology : Topology
+    notation : str
+    task : Task
+        The task in topology order.
+    counts : DesignCounts
+        Equations, unknowns, independent task equations, constraint equations, free
+        parameters.
+    solvable : bool
+        Whether the topology is solvable for the task's ``m``.
+    overconstrained : tuple of str
+        Overconstrained subgraphs, ``"notation (m = ...)"``; non-empty only with ``force``.
+    solutions : tuple of DesignSolution
+        All solutions, those of a resumed file first.
+    n_new : int
+        Solutions found by this run.
+    best_residual : float
+        Smallest residual reached (``inf`` when no start ran).
+    status : str
+        One of :data:`STATUSES`.
+    n_starts : int
+        Solver starts done, over all resumed runs.
+    elapsed : float
+        Seconds, over all resumed runs.
+    method, seed
+        The solver's method and seed.
+    output, equations : Path or None
+        Files written.
+    notes : tuple of str
+        Remarks for the user (normalised quaternions, free parameters, forced runs, ...).
+    message : str
+        The solver's message.
+    """
+
+    topology: Topology
+    notation: str
+    task: Task
+    counts: DesignCounts
+    solvable: bool
+    overconstrained: tuple[str, ...]
+    solutions: tuple[DesignSolution, ...]
+    n_new: int
+    best_residual: float
+    status: str
+    n_starts: int
+    elapsed: float
+    method: str
+    seed: int
+    output: Path | None = None
+    equations: Path | None = None
+    notes: tuple[str, ...] = field(default=())
+    message: str = ""
+
+    def summary(self) -> str:
+        """A short human summary: counts, solutions found, time, best residual."""
+        c = self.counts
+        lines = [
+            f"topology {self.notation}, task with m = {self.task.n_conditions} "
+            f"({self.task.n_poses} poses, {self.task.n_velocity_states} velocity, "
+            f"{self.task.n_acceleration_states} acceleration states)",
+            f"equations {c.equations} ({c.independent_task_equations} independent task "
+            f"equations + {c.constraint_equations} Plücker constraints), unknowns "
+            f"{c.unknowns}, free parameters {c.free_parameters}",
+        ]
+        if self.solutions:
+            best = min(s.residual for s in self.solutions)
+            found = f"{len(self.solutions)} solution{'s' if len(self.solutions) != 1 else ''}"
+            if self.n_new != len(self.solutions):
+                found += f" ({self.n_new} new)"
+            lines.append(
+                f"{found} in {self.elapsed:.1f} s, {self.n_starts} starts, "
+                f"best residual {best:.2e} ({self.status})"
+            )
+        else:
+            lines.append(
+                f"no solution found in {self.elapsed:.1f} s, {self.n_starts} starts "
+                f"(best residual {self.best_residual:.2e}, {self.status})"
+            )
+        for note in self.notes:
+            lines.append(f"note: {note}")
+        if self.output is not None:
+            lines.append(f"wrote {self.output}")
+        if self.equations is not None:
+            lines.append(f"wrote {self.equations}")
+        return "\n".join(lines)
+
+
+def _as_topology(topology: Topology | str) -> Topology:
+    if isinstance(topology, Topology):
+        return topology
+    from handsynth.topology._notation import parse_topology
+
+    return parse_topology(topology)
+
+
+def _notation(topology: Topology) -> str:
+    from handsynth.topology._notation import format_topology
+
+    return format_topology(topology)
+
+
+def _check_solvability(
+    topology: Topology, notation: str, m: int, force: bool, notes: list[str]
+) -> tuple[bool, tuple[str, ...]]:
+    from handsynth.topology._solvability import positions_text, solvability, tree_positions
+
+    report = solvability(topology, positions=m)
+    tree_m = tree_positions(topology)
+    if report.solvable:
+        if tree_m > m:
+            notes.append(
+                f"the task has m = {m} conditions, fewer than the {positions_text(tree_m)} "
+                f"that {notation} takes: the design keeps free parameters"
+            )
+        return True, ()
+    listed = tuple(
+        f"{s.notation} (m = {positions_text(s.positions)})" for s in report.overconstrained
+    )
+    more = "" if report.complete else " (and maybe others)"
+    text = (
+        f"topology {notation} is overconstrained for a task of m = {m} conditions: "
+        f"subgraph{'s' if len(listed) != 1 else ''} {'; '.join(listed)}{more} "
+        f"cannot reach that many"
+    )
+    if not force:
+        raise OverconstrainedError(text + "; use force (--force) for a best fit")
+    notes.append(text + "; forced: the result is a best fit with its residual")
+    return False, listed
+
+
+def _resume_state(output: Path, topology: Topology, task: Task) -> tuple[Design | None, list[str]]:
+    notes: list[str] = []
+    if not output.exists():
+        notes.append(f"{output} does not exist yet: nothing to resume, starting afresh")
+        return None, notes
+    design = read_design(output)
+    if design.topology.parents != topology.parents or design.topology.joints != topology.joints:
+        raise SynthesisError(
+            f"{output}: cannot resume: it is a design of {design.notation or 'another topology'}"
+            f", not of {_notation(topology)}"
+        )
+    if not design.task.isclose(task, tol=1e-9):
+        raise SynthesisError(f"{output}: cannot resume: the task in it differs from the task given")
+    return design, notes
+
+
+def synthesize(
+    topology: Topology | str,
+    task: Task | str | Path,
+    *,
+    n_solutions: int = 1,
+    time_limit: float = 60.0,
+    seed: int = 0,
+    method: str = "default",
+    output: str | Path | None = None,
+    resume: bool = False,
+    force: bool = False,
+    equations: str | Path | None = None,
+    progress: Any = None,
+    solver: Callable[..., Any] | None = None,
+) -> SynthesisReport:
+    """Dimensional synthesis of ``topology`` for ``task`` (module docstring).
+
+    Parameters
+    ----------
+    topology : Topology or str
+        The hand, or its notation.
+    task : Task, str or Path
+        The task, or a task file to read.
+    n_solutions : int
+        Distinct solutions wanted (counting those of a resumed file).
+    time_limit : float
+        Seconds for the solver in this run.
+    seed : int
+        Solver seed; start ``k`` depends only on ``(seed, k)``. A resumed run keeps the
+        seed and method of its file.
+    method : str
+        Solver method (``"default"``, ``"ga-lm"``, ...).
+    output : str or Path, optional
+        Design file to write (``design.json``), after every solution found.
+    resume : bool
+        Continue the run recorded in ``output``.
+    force : bool
+        Solve even when the topology is overconstrained for the task (a best fit).
+    equations : str or Path, optional
+        Write the design equations there, readable.
+    progress : optional
+        Passed to the solver (a :class:`handsynth._progress.ProgressBar`).
+    solver : callable, optional
+        Replaces :func:`handsynth.synthesis._solve.solve` (same signature); for tests.
+
+    Returns
+    -------
+    SynthesisReport
+
+    Raises
+    ------
+    OverconstrainedError
+        Naming the overconstrained subgraphs, unless ``force``.
+    TaskError, SynthesisError, InputError
+        For a task that does not fit the topology, a design file that cannot be resumed,
+        bad arguments.
+    """
+    if isinstance(n_solutions, bool) or not isinstance(n_solutions, int) or n_solutions < 1:
+        raise InputError(f"the number of solutions must be at least 1, got {n_solutions!r}")
+    if not time_limit > 0:
+        raise InputError(f"the time limit must be positive, got {time_limit!r}")
+    if solver is None:
+        from handsynth.synthesis._solve import solve as solver
+    topology = _as_topology(topology)
+    if not isinstance(task, Task):
+        task = load_task(task)
+    task = task.for_topology(topology)
+    notation = _notation(topology)
+    notes = list(task.notes)
+    solvable, overconstrained = _check_solvability(
+        topology, notation, task.n_conditions, force, notes
+    )
+    problem = DesignProblem(topology, task)
+    counts = problem.counts
+    if counts.free_parameters > 0:
+        notes.append(
+            f"{counts.free_parameters} free parameters: the task does not fix the design, "
+            "each solution is one member of a family"
+        )
+    equations_path = None
+    if equations is not None:
+        equations_path = Path(equations)
+        equations_path.write_text(problem.equations_text(), encoding="utf-8")
+
+    output_path = None if output is None else Path(output)
+    record = _RunRecord(
+        topology=topology,
+        notation=notation,
+        task=task,
+        counts=counts,
+        solvable=solvable,
+        overconstrained=overconstrained,
+        method=method,
+        seed=seed,
+        n_solutions=n_solutions,
+        time_limit=time_limit,
+        output=output_path,
+        equations=equations_path,
+        notes=notes,
+    )
+    if resume:
+        if output_path is None:
+            raise InputError("resume needs the design file to continue (output)")
+        record.resume_from(output_path)
+    if len(record.known) >= n_solutions:
+        record.status = "resumed"
+        record.message = f"the file already has {len(record.known)} solutions"
+        return record.report()
+
+    record.save()
+    try:
+        result = solver(
+            problem,
+            method=record.method,
+            n_solutions=n_solutions,
+            time_limit=time_limit,
+            seed=record.seed,
+            callback=record.add,
+            known=tuple(s.variables for s in record.known),
+            first_start=record.first_start,
+            progress=progress,
+        )
+    except KeyboardInterrupt:
+        record.status = "interrupted"
+        record.message = "interrupted"
+        record.save()
+        raise
+    record.finish(result)
+    record.save()
+    return record.report()
+
+
+@dataclass
+class _RunRecord:
+    """The state of one run, written to the design file as it changes."""
+
+    topology: Topology
+    notation: str
+    task: Task
+    counts: DesignCounts
+    solvable: bool
+    overconstrained: tuple[str, ...]
+    method: str
+    seed: int
+    n_solutions: int
+    time_limit: float
+    output: Path | None
+    equations: Path | None
+    notes: list[str]
+    known: list[DesignSolution] = field(default_factory=list)
+    found: list[DesignSolution] = field(default_factory=list)
+    first_start: int = 0
+    n_starts: int = 0
+    previous_elapsed: float = 0.0
+    best_residual: float = math.inf
+    status: str = "running"
+    message: str = ""
+    clock: float = field(default_factory=time.monotonic)
+
+    @property
+    def elapsed(self) -> float:
+        return self.previous_elapsed + (time.monotonic() - self.clock)
+
+    def resume_from(self, path: Path) -> None:
+        """Take the solutions, starts, time, seed and method of an earlier run's file."""
+        design, notes = _resume_state(path, self.topology, self.task)
+        self.notes.extend(notes)
+        if design is None:
+            return
+        self.known = list(design.solutions)
+        self.found = list(design.solutions)
+        self.first_start = self.n_starts = int(design.run.get("n_starts", 0) or 0)
+        self.previous_elapsed = float(design.run.get("elapsed", 0.0) or 0.0)
+        self.best_residual = min((s.residual for s in self.known), default=math.inf)
+        old_seed = int(design.run.get("seed", self.seed))
+        old_method = str(design.run.get("method", self.method))
+        if (old_seed, old_method) != (self.seed, self.method):
+            self.notes.append(f"resumed with the file's seed {old_seed} and method {old_method!r}")
+        self.seed, self.method = old_seed, old_method
+        self.notes.append(
+            f"resumed {path}: {len(self.known)} solutions and {self.first_start} starts before"
+        )
+
+    def add(self, solution: Any) -> None:
+        """Solver callback: keep a new solution and write the file at once."""
+        self.found.append(
+            DesignSolution(
+                variables=solution.variables,
+                residual=float(solution.residual),
+                start=int(solution.start),
+                elapsed=self.previous_elapsed + float(solution.elapsed),
+            )
+        )
+        self.n_starts = max(self.n_starts, int(solution.start) + 1)
+        self.best_residual = min(self.best_residual, float(solution.residual))
+        self.save()
+
+    def finish(self, result: Any) -> None:
+        """Take the solver's result (and any solution it returned without calling back)."""
+        seen = {id(s.variables) for s in self.found}
+        for solution in result.solutions:
+            if id(solution.variables) not in seen:
+                self.add(solution)
+        self.status = str(result.status)
+        self.message = str(result.message)
+        self.n_starts = max(self.n_starts, self.first_start + int(result.n_starts))
+        self.best_residual = min(self.best_residual, float(result.best_residual))
+        self.method = str(result.method or self.method)
+
+    def save(self) -> None:
+        """Write the design file atomically (nothing without an output)."""
+        if self.output is None:
+            return
+        run = {
+            "method": self.method,
+            "seed": self.seed,
+            "status": self.status,
+            "n_starts": self.n_starts,
+            "elapsed": self.elapsed,
+            "n_solutions": self.n_solutions,
+            "time_limit": self.time_limit,
+            "best_residual": self.best_residual,
+            "message": self.message,
+            "forced": bool(self.overconstrained),
+        }
+        design = Design(
+            topology=self.topology,
+            notation=self.notation,
+            task=self.task,
+            counts=counts_record(self.counts),
+            solutions=tuple(self.found),
+            run=run,
+        )
+        write_design(design, self.output)
+
+    def report(self) -> SynthesisReport:
+        return SynthesisReport(
+            topology=self.topology,
+            notation=self.notation,
+            task=self.task,
+            counts=self.counts,
+            solvable=self.solvable,
+            overconstrained=self.overconstrained,
+            solutions=tuple(self.found),
+            n_new=len(self.found) - len(self.known),
+            best_residual=self.best_residual,
+            status=self.status,
+            n_starts=self.n_starts,
+            elapsed=self.elapsed,
+            method=self.method,
+            seed=self.seed,
+            output=self.output,
+            equations=self.equations,
+            notes=tuple(self.notes),
+            message=self.message,
+        )
