@@ -131,10 +131,7 @@ def hand_drawing(
     values = np.asarray(values, dtype=float)
     task_poses = np.asarray(task_poses, dtype=float)
     m = values.shape[1]
-    if m > 1:
-        fractions = np.linspace(0.0, m - 1, (m - 1) * steps + 1)
-    else:
-        fractions = np.zeros(1)
+    fractions = np.linspace(0.0, m - 1, (m - 1) * steps + 1)
     lower = np.minimum(np.floor(fractions).astype(int), m - 1)
     upper = np.minimum(lower + 1, m - 1)
     w = (fractions - lower)[:, None]
