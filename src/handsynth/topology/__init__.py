@@ -1,6 +1,25 @@
 """Hand topologies: model, notation, canonical form, enumeration, solvability, mobility."""
 
+from handsynth.topology._atlas import (
+    AtlasEntry,
+    AtlasInputs,
+    AtlasResult,
+    AtlasRow,
+    AtlasSummary,
+    format_atlas,
+)
+from handsynth.topology._canonical import (
+    canonical_form,
+    canonical_topology,
+    is_isomorphic,
+)
 from handsynth.topology._check import CheckResult, check_topology
+from handsynth.topology._counting import TopologyCounts, count_topologies
+from handsynth.topology._enumerate import (
+    iter_topologies,
+    task_joints,
+    type_synthesis,
+)
 from handsynth.topology._mobility import (
     MobilityReport,
     MobilityRequirement,
@@ -19,6 +38,12 @@ from handsynth.topology._model import (
     format_edge_joints,
     parse_edge_joints,
 )
+from handsynth.topology._notation import (
+    format_topology,
+    parse_topology,
+    topology_from_arrays,
+)
+from handsynth.topology._ranking import RANK_KEYS, rank
 from handsynth.topology._solvability import (
     PlantedStats,
     SolvabilityReport,
@@ -35,6 +60,12 @@ from handsynth.topology._solvability import (
 
 __all__ = [
     "JOINT_TYPES",
+    "RANK_KEYS",
+    "AtlasEntry",
+    "AtlasInputs",
+    "AtlasResult",
+    "AtlasRow",
+    "AtlasSummary",
     "CheckResult",
     "MobilityReport",
     "MobilityRequirement",
@@ -43,11 +74,19 @@ __all__ = [
     "SolvabilityReport",
     "Subgraph",
     "Topology",
+    "TopologyCounts",
+    "canonical_form",
+    "canonical_topology",
     "check_topology",
     "check_topology_arrays",
+    "count_topologies",
     "edge_weight",
+    "format_atlas",
     "format_edge_joints",
+    "format_topology",
+    "is_isomorphic",
     "is_solvable",
+    "iter_topologies",
     "meets_mobility",
     "mobility_check",
     "mobility_report",
@@ -55,10 +94,15 @@ __all__ = [
     "parse_edge_joints",
     "parse_mobility",
     "parse_palm_mobility",
+    "parse_topology",
     "planted_stats",
+    "rank",
     "root_margin",
     "solvability",
     "solvability_weights",
     "subgraph_positions",
+    "task_joints",
+    "topology_from_arrays",
     "tree_positions",
+    "type_synthesis",
 ]
