@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from handsynth.kinematics import HandKinematics, dq_from_rotation_translation, random_line
+from handsynth.kinematics import (
+    HandKinematics,
+    dq_conjugate,
+    dq_from_rotation_translation,
+    dq_multiply,
+    random_line,
+)
 from handsynth.synthesis._equations import DesignProblem, DesignVariables
 from handsynth.synthesis._task import AccelerationState, Task, VelocityState
 from handsynth.synthesis._verify import verify, verify_details
@@ -261,3 +267,45 @@ def test_wrong_fingertip_count_is_a_task_error():
     task, _ = random_design_task(Topology([0], ["RR"]), 2)
     with pytest.raises(TaskError, match="fingertips"):
         DesignProblem(PAPER, task)
+
+
+def test_velocity_and_acceleration_equations_are_time_derivatives():
+    """Along ``theta(t) = theta + t thetadot + t^2/2 thetaddot`` the twist rows give
+    d/dt of the fingertip displacement, and the acceleration rows d/dt of the twist."""
+    top = Topology([0, 1, 1], ["RP", "R", "PR"])
+    task, design = random_design_task(top, 2, (1,), (0,), seed=9)
+    b = task.n_fingertips
+    zero = Task(
+        names=task.names,
+        edges=task.edges,
+        poses=task.poses,
+        velocity_states=(VelocityState(1, np.zeros((b, 6))),),
+        acceleration_states=(AccelerationState(0, np.zeros((b, 6))),),
+    )
+    problem = DesignProblem(top, zero)
+    kin = problem.kinematics
+    weights = np.array([1, 1, 1, 1, 1, 1]) / np.array([1, 1, 1, *[1 / problem.length_scale] * 3])
+    rates, accs = design.rates[:, 0], design.accelerations[:, 0]
+
+    def model(t):
+        values = design.values.copy()
+        values[:, 1] += t * rates + 0.5 * t * t * accs
+        x = problem.pack(
+            DesignVariables(design.axes, values, (rates + t * accs)[:, None], design.accelerations)
+        )
+        res = problem.residual(x)
+        start = problem.counts.equations - 2 * b * 6
+        twist = res[start : start + 6 * b].reshape(b, 6) * weights
+        acc = res[start + 6 * b : start + 12 * b].reshape(b, 6) * weights
+        return values[:, 1], twist, acc
+
+    h = 1e-5
+    values0, twist0, acc0 = model(0.0)
+    vp, twist_p, _ = model(h)
+    vm, twist_m, _ = model(-h)
+    disp = kin.displacements(design.axes, values0)
+    disp_dot = (kin.displacements(design.axes, vp) - kin.displacements(design.axes, vm)) / (2 * h)
+    # fixed-frame twist as a dual quaternion: 2 dD/dt D*
+    xi = 2.0 * dq_multiply(disp_dot, dq_conjugate(disp))
+    np.testing.assert_allclose(twist0, np.concatenate([xi[:, 1:4], xi[:, 5:8]], axis=1), atol=1e-7)
+    np.testing.assert_allclose(acc0, (twist_p - twist_m) / (2 * h), atol=1e-6)
