@@ -339,8 +339,8 @@ def make_subgraph(
             raise InputError(f"edge {t} is not a fingertip")
     edges = steiner_edges(topology, terms)
     branch_index = [tips.index(t) for t in terms[1:]]
-    dee_b = dee if isinstance(dee, int) else [list(dee)[i] for i in branch_index]
-    dc_b = dc if isinstance(dc, int) else [list(dc)[i] for i in branch_index]
+    dee_b = dee if isinstance(dee, (int, np.integer)) else [list(dee)[i] for i in branch_index]
+    dc_b = dc if isinstance(dc, (int, np.integer)) else [list(dc)[i] for i in branch_index]
     m = subgraph_positions(topology, edges, len(terms) - 1, dee=dee_b, dc=dc_b)
     return Subgraph(
         terminals=terms,
