@@ -15,8 +15,6 @@ from handsynth.topology._check import check_topology
 from handsynth.topology._mobility import MobilityRequirement
 from handsynth.topology._model import Topology
 
-pytest.importorskip("handsynth.topology._notation")
-
 EXAMPLE_1 = "3R-(2R,R-(3R,3R,3R,3R))"
 EXAMPLE_2 = "R-(2R-(3R-(R,R),3R-(R,R)),2R-(3R-(R,R),3R-(R,R)))"
 

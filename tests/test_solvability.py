@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from handsynth.errors import InputError
 from handsynth.topology._model import Topology
+from handsynth.topology._notation import parse_topology
 from handsynth.topology._solvability import (
     JOINT_VARIABLES,
     STRUCTURAL_PARAMETERS,
@@ -202,7 +203,6 @@ def test_paper_example_4_solvable_m5():
 
 
 def test_examples_from_notation():
-    notation = pytest.importorskip("handsynth.topology._notation")
     cases = [
         ("3R-(2R,R-(3R,3R,3R,3R))", True, 7),
         ("R-(2R-(3R-(R,R),3R-(R,R)),2R-(3R-(R,R),3R-(R,R)))", False, Fraction(123, 23)),
@@ -210,7 +210,7 @@ def test_examples_from_notation():
         ("2R-(3R,R-(2R,2R,2R),3R)", True, 5),
     ]
     for text, solvable, m in cases:
-        report = solvability(notation.parse_topology(text))
+        report = solvability(parse_topology(text))
         assert report.solvable is solvable
         assert report.positions == m
 

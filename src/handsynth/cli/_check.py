@@ -20,6 +20,7 @@ from handsynth.topology._mobility import (
     parse_palm_mobility,
 )
 from handsynth.topology._model import Topology, format_edge_joints
+from handsynth.topology._notation import parse_topology, topology_from_arrays
 from handsynth.topology._solvability import Positions, positions_text
 
 #: Most root-to-fingertips subgraphs the text output lists one by one.
@@ -66,8 +67,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def topology_from_args(args: argparse.Namespace) -> Topology:
     """The topology from ``TOPOLOGY`` or ``--parents`` / ``--joints``."""
-    from handsynth.topology._notation import parse_topology, topology_from_arrays
-
     arrays = args.parents is not None or args.joints is not None
     if args.topology is not None and arrays:
         raise InputError("give the topology either in notation or as --parents/--joints")

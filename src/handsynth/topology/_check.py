@@ -21,11 +21,11 @@ from handsynth.topology._mobility import (
     requirement_failures,
 )
 from handsynth.topology._model import Topology
+from handsynth.topology._notation import format_topology
 from handsynth.topology._solvability import (
     Positions,
     SolvabilityReport,
     Subgraph,
-    _notation,
     positions_json,
     solvability,
     tree_positions,
@@ -158,7 +158,7 @@ def check_topology(
     report = solvability(topology, positions=positions)
     result = CheckResult(
         topology=topology,
-        notation=_notation(topology),
+        notation=format_topology(topology),
         tree_positions=tree_positions(topology),
         solvability=report,
     )

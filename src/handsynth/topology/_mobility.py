@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 from handsynth.errors import InputError
 from handsynth.topology._model import Topology
+from handsynth.topology._notation import format_topology
 
 #: Largest number of fingertips for which a report lists every root-to-fingertips
 #: subgraph (``2^b - 1``); above it only the one of least mobility is listed.
@@ -312,18 +313,12 @@ class MobilityReport:
         }
 
 
-def _notation(topology: Topology) -> str:
-    from handsynth.topology._solvability import _notation as notation
-
-    return notation(topology)
-
-
 def _root_subgraph(topology: Topology, tips: Sequence[int], contacts: dict[int, int]):
     edges = sorted({k for t in tips for k in topology.path_to_root(t)})
     n_joints = sum(topology.joint_counts[k - 1] for k in edges)
     m, locked = grasp_mobility(n_joints, (contacts[t] for t in tips))
     sub, _ = topology.induced(edges, root=0)
-    return MobilitySubgraph(tuple(tips), tuple(edges), m, locked, _notation(sub))
+    return MobilitySubgraph(tuple(tips), tuple(edges), m, locked, format_topology(sub))
 
 
 def _palm_subtree(topology: Topology, palm: int, contacts: dict[int, int]) -> MobilitySubgraph:
@@ -332,7 +327,7 @@ def _palm_subtree(topology: Topology, palm: int, contacts: dict[int, int]) -> Mo
     n_joints = sum(topology.joint_counts[k - 1] for k in edges)
     m, locked = grasp_mobility(n_joints, (contacts[t] for t in tips))
     sub, _ = topology.subtree(palm)
-    return MobilitySubgraph(tips, edges, m, locked, _notation(sub), palm=palm)
+    return MobilitySubgraph(tips, edges, m, locked, format_topology(sub), palm=palm)
 
 
 def _least_mobility_set(topology: Topology, contacts: dict[int, int]) -> tuple[int, list[int]]:

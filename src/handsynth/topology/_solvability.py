@@ -49,6 +49,7 @@ import numpy as np
 
 from handsynth.errors import InputError
 from handsynth.topology._model import Topology
+from handsynth.topology._notation import format_topology
 
 #: Structural parameters per joint type (a line has 6 Plücker coordinates less 2
 #: constraints for R; a direction, 2 parameters, for P).
@@ -296,28 +297,6 @@ def subgraph_topology(
     return sub.reroot(kept.index(terminals[0]) + 1)
 
 
-def _notation(topology: Topology) -> str:
-    try:
-        from handsynth.topology._notation import format_topology
-    except ModuleNotFoundError:  # pragma: no cover - until the notation module lands
-        return _plain_notation(topology)
-    return format_topology(topology)
-
-
-def _plain_notation(topology: Topology, vertex: int = 0) -> str:
-    from handsynth.topology._model import format_edge_joints
-
-    def edge(k: int) -> str:
-        text = format_edge_joints(topology.joints[k - 1])
-        kids = topology.children(k)
-        return text if not kids else f"{text}-({','.join(edge(c) for c in kids)})"
-
-    kids = topology.children(0)
-    if len(kids) == 1:
-        return edge(kids[0])
-    return f"0-({','.join(edge(c) for c in kids)})"
-
-
 def make_subgraph(
     topology: Topology,
     terminals: Sequence[int],
@@ -347,7 +326,7 @@ def make_subgraph(
         edges=edges,
         n_fingertips=len(terms) - 1,
         positions=m,
-        notation=_notation(subgraph_topology(topology, terms, edges)),
+        notation=format_topology(subgraph_topology(topology, terms, edges)),
     )
 
 
@@ -752,7 +731,7 @@ def _walk_report(
             complete = False
             break
         sub = subgraph_topology(topology, terms, edges)
-        found.append(Subgraph(terms, edges, len(terms) - 1, m, _notation(sub)))
+        found.append(Subgraph(terms, edges, len(terms) - 1, m, format_topology(sub)))
     solvable = not found and complete
     return SolvabilityReport(target, solvable, tuple(found), examined, "walk", complete)
 
