@@ -1,6 +1,6 @@
 """Exports of a kinematic design: URDF, drawing geometry, an interactive HTML viewer."""
 
-from handsynth.export._geometry import HandDrawing, hand_drawing, joint_anchors, joint_frames
+from handsynth.export._geometry import HandDrawing, hand_drawing, joint_anchors
 from handsynth.export._urdf import design_urdf
 from handsynth.export._viewer import viewer_html
 
@@ -9,6 +9,5 @@ __all__ = [
     "design_urdf",
     "hand_drawing",
     "joint_anchors",
-    "joint_frames",
     "viewer_html",
 ]

@@ -21,7 +21,6 @@ import numpy as np
 
 from handsynth.kinematics import (
     HandKinematics,
-    dq_multiply,
     dq_to_rotation_translation,
     dq_transform_point,
     matrix_from_quaternion,
@@ -52,17 +51,6 @@ def joint_anchors(kinematics: HandKinematics, axes: np.ndarray) -> np.ndarray:
         foot = np.cross(s, s0)  # the point of the line nearest to the origin
         anchors[j] = foot + np.dot(previous - foot, s) * s
     return anchors
-
-
-def joint_frames(kinematics: HandKinematics, axes: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Displacement of the link after every joint, shape (..., n, 8), for values (..., n).
-
-    Entry ``j`` is the product of the exponentials of the joints from the root up to and
-    including ``j`` (dual quaternions ``[w, x, y, z, w0, x0, y0, z0]``).
-    """
-    exps = kinematics.exponentials(axes, values)
-    before = kinematics._prefixes(exps)
-    return dq_multiply(before, exps)
 
 
 @dataclass(frozen=True)
@@ -156,7 +144,7 @@ def hand_drawing(
         j = last_joint[edge]
         segments.append((j, anchors[j], ref_tips[i]))
 
-    frames = joint_frames(kin, axes, frame_values)  # (F, n, 8)
+    frames = kin.joint_displacements(axes, frame_values)  # (F, n, 8)
     n_frames = frame_values.shape[0]
     links = np.empty((n_frames, len(segments), 2, 3))
     for k, (carrier, start, end) in enumerate(segments):

@@ -191,6 +191,15 @@ class HandKinematics:
             out = dq_multiply(out, exps[..., pos, :])
         return out
 
+    def joint_displacements(self, axes: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """Displacement of the link after every joint, shape (..., n, 8), for values (..., n).
+
+        Entry ``j`` is the product of the exponentials of the joints from the root up to
+        and including ``j``: it carries every point fixed to the link after joint ``j``.
+        """
+        exps = self.exponentials(axes, values)
+        return dq_multiply(self._prefixes(exps), exps)
+
     def moved_twists(self, axes: np.ndarray, values: np.ndarray) -> np.ndarray:
         """Unit joint twists (..., n, 6) at the configuration ``values`` (..., n).
 
