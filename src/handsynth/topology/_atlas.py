@@ -419,6 +419,14 @@ CSV_COLUMNS = (
 )
 
 
+def _csv_value(value: object) -> object:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return value
+
+
 def _csv_row(entry: AtlasEntry) -> list:
     d = entry.to_dict()
     mob = d["mobility"]
@@ -429,10 +437,10 @@ def _csv_row(entry: AtlasEntry) -> list:
         " ".join(str(j) for j in d["joints"]),
         d["notation"],
         d["positions"],
-        d["solvable"],
+        _csv_value(d["solvable"]),
         d["palms"],
         d["wrist_joints"],
-        "" if d["mobility_ok"] is None else d["mobility_ok"],
+        _csv_value(d["mobility_ok"]),
         "" if mob is None else mob["M"],
         "" if mob is None else mob["M_locked"],
         "" if mob is None else mob["min_subgraph_M"],
@@ -441,7 +449,7 @@ def _csv_row(entry: AtlasEntry) -> list:
 
 
 class CsvAtlasWriter(AtlasWriter):
-    """CSV: a header, then one row per topology (arrays space-separated)."""
+    """CSV: a header, then one row per topology (arrays space-separated, true/false)."""
 
     def begin(self, inputs: AtlasInputs) -> None:
         self._csv = csv.writer(self.stream, lineterminator="\n")

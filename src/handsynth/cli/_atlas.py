@@ -1,0 +1,158 @@
+"""``handsynth atlas``: type synthesis from the command line.
+
+handsynth atlas --positions M --fingers B --edges E|LO-HI [--mode complete|paper]
+                [--contact C] [--mobility M|M+] [--palm-mobility V|V+]
+                [--joints-per-edge LO-HI] [--wrist any|required|forbidden]
+                [--rank KEYS] [--format table|json|csv] [-o FILE] [--summary-only] [--all]
+
+Without ``--rank`` the output streams: ``-o FILE`` is written as the enumeration runs,
+so an interrupted run keeps what it found.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from contextlib import nullcontext
+from typing import TextIO
+
+from handsynth.errors import InputError
+from handsynth.topology._atlas import AtlasInputs, atlas_writer
+from handsynth.topology._enumerate import make_inputs, stream_atlas, summarise, type_synthesis
+from handsynth.topology._mobility import (
+    MobilityRequirement,
+    parse_contact,
+    parse_mobility,
+    parse_palm_mobility,
+)
+from handsynth.topology._ranking import parse_rank_keys, rank
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``atlas`` sub-command."""
+    p = subparsers.add_parser(
+        "atlas",
+        help="type synthesis: enumerate the solvable hand topologies for a task size",
+        description="Enumerate the hand topologies (trees) for m task positions and b "
+        "fingertips, check their solvability and, optionally, the mobility of a grasped "
+        "object. J = 6b(m-1)/(m+3) joints, 1..5 per edge.",
+    )
+    p.add_argument("--positions", type=int, required=True, metavar="M", help="task positions m")
+    p.add_argument("--fingers", type=int, required=True, metavar="B", help="fingertips b")
+    p.add_argument("--edges", required=True, metavar="E|LO-HI", help="number of edges e")
+    p.add_argument(
+        "--mode",
+        choices=("complete", "paper"),
+        default="complete",
+        help="complete: every non-isomorphic tree once (default); paper: Algorithm 1",
+    )
+    p.add_argument("--contact", metavar="C", help="contact freedoms, e.g. 3 or 3,3,2")
+    p.add_argument("--mobility", metavar="M|M+", help="object mobility exactly M or at least M")
+    p.add_argument(
+        "--palm-mobility",
+        metavar="V|V+",
+        help="palm subtree mobility exactly V or at least V (default: >= M); per palm 3:5,4:3+",
+    )
+    p.add_argument("--joints-per-edge", default="1-5", metavar="LO-HI", help="default 1-5")
+    p.add_argument("--wrist", choices=("any", "required", "forbidden"), default="any")
+    p.add_argument("--rank", metavar="KEYS", help="sort by keys, e.g. edges,palms,even,wrist")
+    p.add_argument("--format", choices=("table", "json", "csv"), help="default: table")
+    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
+    p.add_argument("--summary-only", action="store_true", help="counts only, no topologies")
+    p.add_argument("--all", action="store_true", help="list unsolvable candidates too")
+    p.set_defaults(func=run)
+
+
+def _requirement(args: argparse.Namespace) -> MobilityRequirement | None:
+    if args.contact is None:
+        if args.mobility is not None or args.palm_mobility is not None:
+            raise InputError("--mobility and --palm-mobility need --contact C (e.g. 3)")
+        return None
+    contact = parse_contact(args.contact)
+    mobility, exact = (None, True)
+    if args.mobility is not None:
+        mobility, exact = parse_mobility(args.mobility)
+    palm, palm_exact = (None, True)
+    if args.palm_mobility is not None:
+        palm, palm_exact = parse_palm_mobility(args.palm_mobility)
+    return MobilityRequirement(
+        contact=contact,
+        mobility=mobility,
+        mobility_exact=exact,
+        palm_mobility=palm,
+        palm_exact=palm_exact,
+    )
+
+
+def _format(args: argparse.Namespace) -> str:
+    if args.format:
+        return args.format
+    if args.output:
+        for ext in ("json", "csv"):
+            if args.output.lower().endswith("." + ext):
+                return ext
+    return "table"
+
+
+def _write(args: argparse.Namespace, inputs: AtlasInputs, stream: TextIO, fmt: str) -> None:
+    writer = atlas_writer(fmt, stream, summary_only=args.summary_only)
+    try:
+        if args.rank:
+            keys = parse_rank_keys(args.rank)
+            result = type_synthesis(
+                inputs.positions,
+                inputs.fingertips,
+                inputs.edges,
+                mode=inputs.mode,
+                joints_per_edge=inputs.joints_per_edge,
+                wrist=inputs.wrist,
+                requirement=inputs.requirement,
+                include_unsolvable=inputs.include_unsolvable,
+                progress=True,
+            )
+            writer.begin(inputs)
+            for entry in rank(result.entries, keys):
+                writer.entry(entry)
+            writer.end(result.summary, result.rows)
+            return
+        rows: list = []
+        writer.begin(inputs)
+        for entry in stream_atlas(inputs, rows, progress=True):
+            writer.entry(entry)
+        writer.end(summarise(rows, inputs), rows)
+    except BaseException:
+        writer.abort()
+        raise
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``handsynth atlas``."""
+    inputs = make_inputs(
+        args.positions,
+        args.fingers,
+        args.edges,
+        mode=args.mode,
+        joints_per_edge=args.joints_per_edge,
+        wrist=args.wrist,
+        requirement=_requirement(args),
+        include_unsolvable=args.all,
+    )
+    if args.rank:
+        parse_rank_keys(args.rank)  # report a bad key before any work
+    fmt = _format(args)
+    if args.output:
+        newline = "" if fmt == "csv" else None
+        target = open(args.output, "w", encoding="utf-8", newline=newline)  # noqa: SIM115
+    else:
+        target = nullcontext(sys.stdout)
+    try:
+        with target as stream:
+            _write(args, inputs, stream, fmt)
+    except BrokenPipeError:  # e.g. piped into head: stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    if args.output:
+        print(f"wrote {args.output}", file=sys.stderr)
+    return 0
