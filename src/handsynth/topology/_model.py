@@ -20,6 +20,7 @@ tree; everything here works for any numbering.
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -82,7 +83,10 @@ def parse_edge_joints(token: int | str, *, edge: int | None = None) -> str:
 
 
 def format_edge_joints(types: str, *, numeric: bool = False) -> str:
-    """Short form of one edge's joints: ``"RRR"`` -> ``"3R"`` (or ``"3"``), ``"RRP"`` -> ``"2RP"``."""
+    """Short form of one edge's joints: ``"RRR"`` -> ``"3R"`` (or ``"3"``), ``"RRP"`` -> ``"2RP"``.
+
+    ``numeric`` writes all-revolute edges as a bare count.
+    """
     if numeric and set(types) <= {"R"}:
         return str(len(types))
     parts = []
@@ -308,7 +312,9 @@ class Topology:
             elif p in index:
                 parents.append(index[p])
             else:
-                raise TopologyError(f"edge {k} does not hang from vertex {root} within the subgraph")
+                raise TopologyError(
+                    f"edge {k} does not hang from vertex {root} within the subgraph"
+                )
         return Topology.unreduced(parents, [self.joints[k - 1] for k in kept]), kept
 
     def subtree(self, vertex: int) -> tuple[Topology, tuple[int, ...]]:
@@ -349,7 +355,7 @@ class Topology:
             if v in new_far_end:
                 parents[k - 1] = new_far_end[v]
         parents[path[0] - 1] = 0
-        for prev, a in zip(path, path[1:], strict=False):
+        for prev, a in itertools.pairwise(path):
             parents[a - 1] = prev
         for a in path:
             joints[a - 1] = joints[a - 1][::-1]
