@@ -1,0 +1,278 @@
+"""A dense Levenberg-Marquardt solver for square or overdetermined nonlinear systems.
+
+It solves ``residual(x) = 0`` in the least-squares sense, ``x`` of shape ``(n,)``,
+``residual(x)`` of shape ``(r,)`` and ``jacobian(x)`` of shape ``(r, n)``. It is written
+for the design equations of dimensional synthesis (about 100 unknowns, a dense Jacobian
+from an analytic block computation), where one evaluation costs far more than the
+``n x n`` linear solve, so every step is chosen to save evaluations:
+
+- damping on Marquardt's scale (the running maximum of the column norms of ``J``) with
+  Nielsen's update of the damping parameter (Madsen, Nielsen and Tingleff, *Methods for
+  non-linear least squares problems*, 2004), so a good step lowers the damping
+  smoothly and a bad one raises it fast;
+- an optional projection (for example joint axes back onto the Plücker quadric) applied
+  to every accepted iterate;
+- early abandonment: a start that has not lowered its cost by a given factor within a
+  window of iterations is stopped, since a random start that stalls at a nonzero
+  residual almost never recovers and a fresh start is cheaper;
+- a deadline (``time.monotonic()`` value) checked between iterations.
+
+The caller gets the best iterate seen, its residual, and why the solver stopped.
+
+Matrices this small (``n`` about 100) are slower on several BLAS threads than on one,
+and far slower when the cores are shared with other processes (a 150 x 150 solve took
+14 ms on two busy threads against 0.4 ms on one). :func:`single_threaded_blas` caps the
+BLAS thread pool for the duration of a solve and restores it afterwards.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import glob
+import os
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+Vector = np.ndarray
+ResidualFunction = Callable[[Vector], Vector]
+JacobianFunction = Callable[[Vector], np.ndarray]
+
+
+@dataclass(frozen=True)
+class LMOptions:
+    """Settings of :func:`levenberg_marquardt`.
+
+    Parameters
+    ----------
+    tolerance : float
+        Stop as converged once the largest absolute residual is below this.
+    max_iterations : int
+        Most Jacobian evaluations (accepted steps plus rejected ones count alike).
+    stall_window, stall_factor : int, float
+        Stop as stalled when the cost (half the squared residual norm) has not dropped
+        below ``stall_factor`` times its value ``stall_window`` iterations earlier while
+        still above ``stall_floor``.
+    stall_floor : float
+        Below this cost a slow start is never abandoned (it is in the basin of a root).
+    initial_damping : float
+        Damping parameter relative to the largest diagonal entry of ``J^T J``.
+    min_decrease : float
+        Smallest factor by which a good step lowers the damping (Nielsen's rule uses
+        1/3; a smaller value reaches the Gauss-Newton regime in fewer steps).
+    """
+
+    tolerance: float = 1e-12
+    max_iterations: int = 200
+    stall_window: int = 12
+    stall_factor: float = 0.5
+    stall_floor: float = 1e-8
+    initial_damping: float = 1e-3
+    min_decrease: float = 1.0 / 3.0
+
+
+@dataclass(frozen=True)
+class LMResult:
+    """Outcome of one Levenberg-Marquardt run.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n,)
+        Best iterate found (projected when a projection was given).
+    max_residual : float
+        Largest absolute residual at ``x``.
+    cost : float
+        Half the squared residual norm at ``x``.
+    n_iterations : int
+        Iterations taken (each one a linear solve and a residual evaluation).
+    n_jacobians : int
+        Jacobian evaluations.
+    reason : str
+        ``"converged"``, ``"stalled"``, ``"max_iterations"``, ``"deadline"`` or
+        ``"singular"``.
+    """
+
+    x: Vector
+    max_residual: float
+    cost: float
+    n_iterations: int
+    n_jacobians: int
+    reason: str
+
+    @property
+    def converged(self) -> bool:
+        """True when the residual reached the tolerance."""
+        return self.reason == "converged"
+
+
+def levenberg_marquardt(
+    residual: ResidualFunction,
+    jacobian: JacobianFunction,
+    x0: Vector,
+    *,
+    options: LMOptions = LMOptions(),
+    project: Callable[[Vector], Vector] | None = None,
+    deadline: float | None = None,
+    r0: Vector | None = None,
+) -> LMResult:
+    """Minimise ``|residual(x)|^2 / 2`` from ``x0`` by Levenberg-Marquardt.
+
+    Parameters
+    ----------
+    residual : callable
+        ``x (n,) -> r (r,)``.
+    jacobian : callable
+        ``x (n,) -> J (r, n)``, the derivative of ``residual``.
+    x0 : ndarray, shape (n,)
+        Start point (projected first when ``project`` is given).
+    options : LMOptions
+        Tolerances, iteration limit, stall detection.
+    project : callable, optional
+        ``x -> x`` applied to the start and to every accepted iterate; it must not
+        change the residual much (a retraction onto the constraint set).
+    deadline : float, optional
+        ``time.monotonic()`` value after which the run stops with reason ``"deadline"``.
+    r0 : ndarray, optional
+        ``residual(x0)`` when the caller already has it (only used without ``project``).
+
+    Returns
+    -------
+    LMResult
+    """
+    x = np.array(x0, dtype=float)
+    if project is not None:
+        x = project(x)
+        r0 = None
+    r = residual(x) if r0 is None else np.asarray(r0, dtype=float)
+    cost = 0.5 * float(r @ r)
+    n_iter = 0
+    n_jac = 0
+    history = [cost]
+    if not np.isfinite(cost):
+        return LMResult(x, float("inf"), float("inf"), 0, 0, "singular")
+    if np.max(np.abs(r)) < options.tolerance:
+        return LMResult(x, float(np.max(np.abs(r))), cost, 0, 0, "converged")
+    J = jacobian(x)
+    n_jac += 1
+    g = J.T @ r
+    A = J.T @ J
+    scale = np.maximum(np.diag(A).copy(), 1e-12)
+    mu = options.initial_damping * float(np.max(scale))
+    nu = 2.0
+    reason = "max_iterations"
+    while n_iter < options.max_iterations:
+        if deadline is not None and time.monotonic() > deadline:
+            reason = "deadline"
+            break
+        n_iter += 1
+        M = A + np.diag(mu * scale)
+        try:
+            step = -np.linalg.solve(M, g)
+        except np.linalg.LinAlgError:
+            mu *= nu
+            nu *= 2.0
+            if mu > 1e20:
+                reason = "singular"
+                break
+            continue
+        x_new = x + step
+        if project is not None:
+            x_new = project(x_new)
+        r_new = residual(x_new)
+        cost_new = 0.5 * float(r_new @ r_new)
+        predicted = -float(step @ g) - 0.5 * float(step @ (A @ step))
+        rho = (cost - cost_new) / predicted if predicted > 0 else -1.0
+        if np.isfinite(cost_new) and rho > 0:
+            x, r, cost = x_new, r_new, cost_new
+            history.append(cost)
+            if np.max(np.abs(r)) < options.tolerance:
+                reason = "converged"
+                break
+            window = options.stall_window
+            if (
+                len(history) > window
+                and cost > options.stall_floor
+                and cost > options.stall_factor * history[-1 - window]
+            ):
+                reason = "stalled"
+                break
+            J = jacobian(x)
+            n_jac += 1
+            g = J.T @ r
+            A = J.T @ J
+            scale = np.maximum(scale, np.diag(A))
+            mu *= max(options.min_decrease, 1.0 - (2.0 * rho - 1.0) ** 3)
+            nu = 2.0
+        else:
+            mu *= nu
+            nu *= 2.0
+            history.append(cost)
+            if mu > 1e16 * float(np.max(scale)):
+                reason = "stalled"
+                break
+    return LMResult(x, float(np.max(np.abs(r))), cost, n_iter, n_jac, reason)
+
+
+_OPENBLAS_CONTROLS = (
+    ("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
+    ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads"),
+    ("openblas_set_num_threads64_", "openblas_get_num_threads64_"),
+    ("openblas_set_num_threads", "openblas_get_num_threads"),
+)
+
+
+def _openblas_handles() -> list[tuple[Callable[[int], None], Callable[[], int]]]:
+    """``(set, get)`` thread-count functions of the OpenBLAS builds numpy and scipy ship."""
+    import numpy
+    import scipy
+
+    handles = []
+    for package in (numpy, scipy):
+        root = os.path.dirname(os.path.dirname(package.__file__ or ""))
+        name = package.__name__
+        pattern = os.path.join(root, f"{name}.libs", "*openblas*")
+        for path in sorted(glob.glob(pattern)):
+            try:
+                library = ctypes.CDLL(path)
+            except OSError:
+                continue
+            for set_name, get_name in _OPENBLAS_CONTROLS:
+                setter = getattr(library, set_name, None)
+                getter = getattr(library, get_name, None)
+                if setter is not None and getter is not None:
+                    setter.argtypes = [ctypes.c_int]
+                    getter.restype = ctypes.c_int
+                    handles.append((setter, getter))
+                    break
+    return handles
+
+
+@contextlib.contextmanager
+def single_threaded_blas() -> Iterator[None]:
+    """Run the block with one BLAS thread (threadpoolctl when installed, else OpenBLAS).
+
+    Does nothing where neither is found (another BLAS, another platform layout).
+    """
+    try:
+        from threadpoolctl import threadpool_limits  # type: ignore[import-not-found]
+    except ImportError:
+        threadpool_limits = None
+    if threadpool_limits is not None:
+        with threadpool_limits(limits=1, user_api="blas"):
+            yield
+        return
+    try:
+        handles = _openblas_handles()
+        before = [getter() for _, getter in handles]
+        for setter, _ in handles:
+            setter(1)
+    except Exception:  # pragma: no cover - an unusual BLAS build: leave it alone
+        handles, before = [], []
+    try:
+        yield
+    finally:
+        for (setter, _), count in zip(handles, before, strict=True):
+            setter(max(1, int(count)))

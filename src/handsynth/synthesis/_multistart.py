@@ -1,0 +1,86 @@
+"""Multi-start Levenberg-Marquardt: one local solve per random start.
+
+Start ``k`` of a run with seed ``s`` draws its point from :func:`start_generator`
+``(s, k)`` only, so what start ``k`` finds does not depend on the other starts, on
+timing, or on how the starts are split between calls (``first_start`` of a resumed
+run). The driver in :mod:`handsynth.synthesis._solve` verifies, polishes and
+deduplicates what an attempt returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from handsynth.synthesis._lm import LMOptions, levenberg_marquardt
+
+# Salt of the start generators, so that the stream of start k never coincides with a
+# generator a task maker seeded with the same plain integer.
+_START_SALT = 0x5EED5
+
+
+def start_generator(seed: int, start: int) -> np.random.Generator:
+    """The random generator of start ``start`` of a run with seed ``seed``."""
+    return np.random.default_rng(np.random.SeedSequence([seed, start], spawn_key=(_START_SALT,)))
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """What one start (or one genetic-algorithm run) produced.
+
+    Attributes
+    ----------
+    candidates : tuple of ndarray, shape (n,)
+        Points whose residual reached the local solver's tolerance, best first.
+    best_residual : float
+        Smallest largest-absolute-residual seen in this attempt.
+    n_evaluations : int
+        Jacobian evaluations spent.
+    """
+
+    candidates: tuple[np.ndarray, ...]
+    best_residual: float
+    n_evaluations: int
+
+
+# Tuned on the design equations (benchmarks/bench_synthesis.py): a start that has not
+# halved its cost in 15 iterations has almost never reached a root later.
+MULTISTART_OPTIONS = LMOptions(
+    tolerance=1e-11,
+    max_iterations=150,
+    stall_window=15,
+    stall_factor=0.5,
+    initial_damping=1e-2,
+)
+
+
+def multistart_attempt(
+    problem: Any,
+    rng: np.random.Generator,
+    deadline: float | None,
+    options: LMOptions = MULTISTART_OPTIONS,
+) -> Attempt:
+    """One Levenberg-Marquardt solve from ``problem.random_start(rng)``.
+
+    Parameters
+    ----------
+    problem : DesignProblem or any object with ``random_start``, ``residual``,
+        ``jacobian`` and ``project``.
+    rng : numpy.random.Generator
+        The start's own generator.
+    deadline : float or None
+        ``time.monotonic()`` value at which to give up.
+    """
+    x0 = problem.random_start(rng)
+    result = levenberg_marquardt(
+        problem.residual,
+        problem.jacobian,
+        x0,
+        options=options,
+        project=problem.project,
+        deadline=deadline,
+    )
+    candidates = (result.x,) if result.converged else ()
+    return Attempt(candidates, result.max_residual, result.n_jacobians)
