@@ -56,7 +56,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--joints-per-edge", default="1-5", metavar="LO-HI", help="default 1-5")
     p.add_argument("--wrist", choices=("any", "required", "forbidden"), default="any")
-    p.add_argument("--rank", metavar="KEYS", help="sort by keys, e.g. edges,palms,even,wrist")
+    p.add_argument(
+        "--rank",
+        metavar="KEYS",
+        help="sort by keys, e.g. edges,palms,even,wrist (--rank=-palms: most first)",
+    )
     p.add_argument("--format", choices=("table", "json", "csv"), help="default: table")
     p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of stdout")
     p.add_argument("--summary-only", action="store_true", help="counts only, no topologies")
