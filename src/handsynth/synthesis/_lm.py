@@ -63,6 +63,9 @@ class LMOptions:
     min_decrease : float
         Smallest factor by which a good step lowers the damping (Nielsen's rule uses
         1/3; a smaller value reaches the Gauss-Newton regime in fewer steps).
+    marquardt_scaling : bool
+        Damp each unknown by the running maximum of its squared column norm (Moré's
+        scaling) instead of uniformly (Levenberg's).
     """
 
     tolerance: float = 1e-12
@@ -72,6 +75,7 @@ class LMOptions:
     stall_floor: float = 1e-8
     initial_damping: float = 1e-3
     min_decrease: float = 1.0 / 3.0
+    marquardt_scaling: bool = True
 
 
 @dataclass(frozen=True)
@@ -117,6 +121,7 @@ def levenberg_marquardt(
     project: Callable[[Vector], Vector] | None = None,
     deadline: float | None = None,
     r0: Vector | None = None,
+    free: np.ndarray | None = None,
 ) -> LMResult:
     """Minimise ``|residual(x)|^2 / 2`` from ``x0`` by Levenberg-Marquardt.
 
@@ -137,6 +142,8 @@ def levenberg_marquardt(
         ``time.monotonic()`` value after which the run stops with reason ``"deadline"``.
     r0 : ndarray, optional
         ``residual(x0)`` when the caller already has it (only used without ``project``).
+    free : ndarray of bool, shape (n,), optional
+        Only these unknowns move (the others stay at their start values).
 
     Returns
     -------
@@ -155,11 +162,14 @@ def levenberg_marquardt(
         return LMResult(x, float("inf"), float("inf"), 0, 0, "singular")
     if np.max(np.abs(r)) < options.tolerance:
         return LMResult(x, float(np.max(np.abs(r))), cost, 0, 0, "converged")
-    J = jacobian(x)
+    columns = slice(None) if free is None else np.flatnonzero(free)
+    J = jacobian(x)[:, columns]
     n_jac += 1
     g = J.T @ r
     A = J.T @ J
     scale = np.maximum(np.diag(A).copy(), 1e-12)
+    if not options.marquardt_scaling:
+        scale = np.full_like(scale, float(np.max(scale)))
     mu = options.initial_damping * float(np.max(scale))
     nu = 2.0
     reason = "max_iterations"
@@ -178,7 +188,8 @@ def levenberg_marquardt(
                 reason = "singular"
                 break
             continue
-        x_new = x + step
+        x_new = x.copy()
+        x_new[columns] += step
         if project is not None:
             x_new = project(x_new)
         r_new = residual(x_new)
@@ -199,11 +210,12 @@ def levenberg_marquardt(
             ):
                 reason = "stalled"
                 break
-            J = jacobian(x)
+            J = jacobian(x)[:, columns]
             n_jac += 1
             g = J.T @ r
             A = J.T @ J
-            scale = np.maximum(scale, np.diag(A))
+            if options.marquardt_scaling:
+                scale = np.maximum(scale, np.diag(A))
             mu *= max(options.min_decrease, 1.0 - (2.0 * rho - 1.0) ** 3)
             nu = 2.0
         else:

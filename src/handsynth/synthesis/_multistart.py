@@ -46,13 +46,19 @@ class Attempt:
 
 
 # Tuned on the design equations (benchmarks/bench_synthesis.py): a start that has not
-# halved its cost in 15 iterations has almost never reached a root later.
+# halved its cost in 15 iterations has almost never reached a root later. The iterates
+# are not projected onto the Plücker quadric: the constraints are residuals already, and
+# projecting (which rescales an axis without its rates) fought the steps: 20 of 120
+# random starts converged with projection, 29 without, on 2-(1-(2,2),2); on 3-(2,2,2)
+# with velocities none converged from the true design moved by 0.03 with projection.
+# The driver projects and polishes the converged point.
 MULTISTART_OPTIONS = LMOptions(
     tolerance=1e-11,
     max_iterations=150,
     stall_window=15,
     stall_factor=0.5,
     initial_damping=1e-2,
+    min_decrease=0.1,
 )
 
 
@@ -62,7 +68,7 @@ def multistart_attempt(
     deadline: float | None,
     options: LMOptions = MULTISTART_OPTIONS,
 ) -> Attempt:
-    """One Levenberg-Marquardt solve from ``problem.random_start(rng)``.
+    """One Levenberg-Marquardt solve from ``problem.random_start(rng)`` (unprojected).
 
     Parameters
     ----------
@@ -79,7 +85,6 @@ def multistart_attempt(
         problem.jacobian,
         x0,
         options=options,
-        project=problem.project,
         deadline=deadline,
     )
     candidates = (result.x,) if result.converged else ()
