@@ -26,7 +26,8 @@ import csv
 import io
 import json
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from typing import TextIO
 
 from handsynth.topology._mobility import MobilityReport, MobilityRequirement
@@ -138,8 +139,9 @@ class AtlasEntry:
         Mobility figures when a mobility requirement was given.
     mobility_ok : bool or None
         Whether the mobility requirement is met (``None`` without a requirement).
-    notation : str
-        The topology in numeric notation (``2-(1-(2,2),2)``).
+
+    ``notation`` (the topology in numeric notation, ``2-(1-(2,2),2)``) is computed when
+    first asked for.
     """
 
     topology: Topology
@@ -147,11 +149,11 @@ class AtlasEntry:
     solvable: bool
     mobility: MobilityReport | None = None
     mobility_ok: bool | None = None
-    notation: str = field(default="", compare=False)
 
-    def __post_init__(self) -> None:
-        if not self.notation:
-            object.__setattr__(self, "notation", format_topology(self.topology, numeric=True))
+    @cached_property
+    def notation(self) -> str:
+        """The topology in numeric notation (``2-(1-(2,2),2)``)."""
+        return format_topology(self.topology, numeric=True)
 
     @property
     def parents(self) -> tuple[int, ...]:

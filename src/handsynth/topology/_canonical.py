@@ -62,14 +62,14 @@ def canonical_form(topology: Topology) -> CanonicalForm:
 def topology_from_form(form: CanonicalForm, *, reduced: bool = True) -> Topology:
     """The topology of a canonical form, numbered breadth-first in canonical child order."""
     parents: list[int] = []
-    joints: list[str] = []
+    joints: list[int | str] = []
     queue: list[tuple[PlantedKey, int]] = [(k, 0) for k in sorted(form)]
     head = 0
     while head < len(queue):
         key, parent = queue[head]
         head += 1
         parents.append(parent)
-        joints.append(key[2])
+        joints.append(key[1] if "P" not in key[2] else key[2])  # a count parses fastest
         number = len(parents)
         queue.extend((c, number) for c in key[3])
     return Topology(parents, joints, reduced=reduced)
