@@ -44,6 +44,7 @@ _PAGE = """<!DOCTYPE html>
  <span style="color:#c0392b">&#9632; revolute axis</span>
  <span style="color:#2c6fbb">&#9632; prismatic axis</span>
  <span style="color:#555">&#9632; link</span>
+ <span>&#9632; base (fixed frame origin)</span>
  <span>fingertip frame x/y/z: red/green/blue; task frames coloured by pose</span>
  <span>drag: turn &middot; wheel: zoom</span>
 </div>
@@ -94,6 +95,8 @@ function draw() {
   A.forEach((s, j) => segment(s[0], s[1], D.types[j] === "R" ? "#c0392b" : "#2c6fbb", 5, 1));
   T.forEach(f => triad(f, 1, ["#e74c3c", "#27ae60", "#2980b9"], 2));
   ctx.globalAlpha = 1; ctx.fillStyle = "#222";
+  const base = project([0, 0, 0]);
+  ctx.fillRect(base[0] - 5, base[1] - 5, 10, 10); ctx.fillText("base", base[0] + 8, base[1] + 4);
   T.forEach((f, i) => { const p = project(f[0]); ctx.fillText(D.names[i], p[0] + 6, p[1] - 6); });
   label.textContent = "pose " + (D.pose[frame] + 1).toFixed(2) + " of " + D.targets.length;
   slider.value = frame;
