@@ -1,6 +1,7 @@
 """Dimensional synthesis: tasks, design equations, solvers, verification, design files."""
 
 from handsynth.synthesis._equations import DesignCounts, DesignProblem, DesignVariables
+from handsynth.synthesis._solve import Solution, SolveResult, solve
 from handsynth.synthesis._task import (
     AccelerationState,
     Task,
@@ -16,11 +17,14 @@ __all__ = [
     "DesignCounts",
     "DesignProblem",
     "DesignVariables",
+    "Solution",
+    "SolveResult",
     "Task",
     "VelocityState",
     "load_task",
     "random_task",
     "save_task",
+    "solve",
     "verify",
     "verify_details",
 ]
