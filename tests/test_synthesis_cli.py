@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -127,3 +128,109 @@ def test_task_random_header_has_no_floating_noise(tmp_path, capsys):
     task = load_task(path)
     assert np.abs(task.positions).max() < 0.5  # fingertips near a hand of size 0.1
     assert "--scale 0.1" in path.read_text()
+
+
+# -- handsynth synthesize ------------------------------------------------------------------
+
+
+def _random_task_file(tmp_path, topology="2-(2,2)", poses="5", *extra):
+    path = tmp_path / "task.toml"
+    assert main(["task", "random", "--topology", topology, "--poses", poses, *extra,
+                 "-o", str(path)]) == 0  # fmt: skip
+    return path
+
+
+def test_synthesize_solves_a_random_task_and_writes_the_design(tmp_path, capsys):
+    task = _random_task_file(tmp_path)
+    out = tmp_path / "design.json"
+    eqs = tmp_path / "equations.txt"
+    capsys.readouterr()
+    code, stdout, _ = _run(
+        capsys, "synthesize", str(task), "--topology", "2-(2,2)", "--solutions", "2",
+        "--time-limit", "30", "--seed", "1", "-o", str(out), "--equations", str(eqs),
+    )  # fmt: skip
+    assert code == 0, stdout
+    assert "equations 64 (48 independent task equations + 12 Plücker constraints)" in stdout
+    assert "unknowns 60, free parameters 0" in stdout
+    assert "2 solutions" in stdout and "best residual" in stdout
+    doc = json.loads(out.read_text())
+    assert doc["schema"] == "handsynth.design/1"
+    assert len(doc["solutions"]) == 2
+    assert doc["run"]["status"] == "solved" and doc["run"]["seed"] == 1
+    assert eqs.read_text().strip()
+
+    # resuming asks for one more solution and keeps the first two
+    code, stdout, _ = _run(
+        capsys, "synthesize", str(task), "--topology", "2-(2,2)", "--solutions", "3",
+        "--time-limit", "30", "-o", str(out), "--resume",
+    )  # fmt: skip
+    again = json.loads(out.read_text())
+    assert code == 0, stdout
+    assert "3 solutions (1 new)" in stdout
+    assert again["solutions"][:2] == doc["solutions"]
+    assert again["run"]["n_starts"] > doc["run"]["n_starts"]
+
+
+def test_synthesize_with_no_solution_exits_1(tmp_path, capsys):
+    # a hand-written task is not made by any hand: the solver gives up at the time limit
+    task = Path(__file__).resolve().parents[1] / "examples" / "small_task.toml"
+    out = tmp_path / "design.json"
+    code, stdout, _ = _run(capsys, "synthesize", str(task), "--topology", "2-(2,2)",
+                           "--time-limit", "1", "-o", str(out))  # fmt: skip
+    assert code == 1
+    assert "no solution found" in stdout and "best residual" in stdout
+    assert json.loads(out.read_text())["run"]["status"] == "no_solution"
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--topology", "1-(2,2)"], "is overconstrained for a task of m = 5 conditions"),
+        (["--topology", "1-(2,2,2)"], "the task has 2 fingertips but the topology has 3"),
+        (["--topology", "2-(2,2)", "--method", "magic"], "unknown synthesis method 'magic'"),
+        (["--topology", "2-(2,2)", "--solutions", "0"], "at least 1"),
+        (["--topology", "2-(2,2)", "--time-limit", "-1"], "time limit must be positive"),
+        (["--topology", "(2,2"], "topology '(2,2'"),
+        (["--topology", "2-(2,2)", "--resume", "-o", "{dir}/other.json"], "cannot resume"),
+        (["--topology", "2-(2,2)", "--time-limit", "x"], "invalid float value"),
+        (["--topology", "2-(2,2)", "--bogus"], "unrecognized arguments"),
+    ],
+)
+def test_synthesize_bad_input_exits_2_with_one_line(tmp_path, capsys, argv, expected):
+    task = _random_task_file(tmp_path)
+    (tmp_path / "other.json").write_text(json.dumps({"schema": "something/else"}))
+    argv = [a.format(dir=tmp_path) for a in argv]
+    if "-o" not in argv:
+        argv += ["-o", str(tmp_path / "design.json")]
+    capsys.readouterr()
+    code, out, err = _run(capsys, "synthesize", str(task), *argv)
+    assert code == 2
+    assert out == ""
+    assert len(err.strip().splitlines()) == 1, err
+    assert expected in err
+    assert not (tmp_path / "design.json").exists()
+
+
+def test_synthesize_interrupted_keeps_solutions_and_exits_130(tmp_path, capsys, monkeypatch):
+    import handsynth.synthesis._solve as solve_module
+
+    real = solve_module.solve
+
+    def interrupted(problem, *, callback, **kw):
+        def stop_after_first(solution):
+            callback(solution)
+            raise KeyboardInterrupt
+
+        return real(problem, callback=stop_after_first, **kw)
+
+    monkeypatch.setattr(solve_module, "solve", interrupted)
+    task = _random_task_file(tmp_path)
+    out = tmp_path / "design.json"
+    capsys.readouterr()
+    code, _, err = _run(capsys, "synthesize", str(task), "--topology", "2-(2,2)",
+                        "--solutions", "3", "-o", str(out))  # fmt: skip
+    assert code == 130
+    assert "interrupted" in err and "--resume" in err
+    doc = json.loads(out.read_text())
+    assert doc["run"]["status"] == "interrupted"
+    assert len(doc["solutions"]) == 1

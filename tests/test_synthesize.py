@@ -60,7 +60,7 @@ class StubSolver:
         found = []
         callbacks = 0
         start = kw["first_start"]
-        while len(kw["known"]) + len(found) < kw["n_solutions"]:
+        while len(found) < kw["n_solutions"]:  # new solutions, as solve() counts them
             if start % self.every == self.every - 1:
                 values = self.hand.values.copy()
                 values[:, 1:] += 1e-3 * start
@@ -120,6 +120,7 @@ def test_interrupted_run_keeps_its_solutions_and_resume_continues(tmp_path):
     report = synthesize(TWO, path, n_solutions=3, seed=0, output=out, resume=True, solver=stub)
     call = stub.calls[0]
     assert call["first_start"] == 4
+    assert call["n_solutions"] == 1  # 3 wanted, 2 in the file
     assert call["seed"] == 9  # the file's seed, so the starts continue the same sequence
     assert len(call["known"]) == 2
     assert np.array_equal(call["known"][0].values, design.solutions[0].variables.values)

@@ -1,7 +1,9 @@
 """Dimensional synthesis: tasks, design equations, solvers, verification, design files."""
 
+from handsynth.synthesis._design_file import Design, DesignSolution, read_design, write_design
 from handsynth.synthesis._equations import DesignCounts, DesignProblem, DesignVariables
 from handsynth.synthesis._solve import Solution, SolveResult, solve
+from handsynth.synthesis._synthesize import SynthesisReport, synthesize
 from handsynth.synthesis._task import (
     AccelerationState,
     Task,
@@ -14,17 +16,23 @@ from handsynth.synthesis._verify import verify, verify_details
 
 __all__ = [
     "AccelerationState",
+    "Design",
     "DesignCounts",
     "DesignProblem",
+    "DesignSolution",
     "DesignVariables",
     "Solution",
     "SolveResult",
+    "SynthesisReport",
     "Task",
     "VelocityState",
     "load_task",
     "random_task",
+    "read_design",
     "save_task",
     "solve",
+    "synthesize",
     "verify",
     "verify_details",
+    "write_design",
 ]

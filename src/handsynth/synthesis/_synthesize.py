@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from handsynth._progress import ProgressBar
 from handsynth.errors import InputError, OverconstrainedError, SynthesisError
 from handsynth.synthesis._design_file import (
     Design,
@@ -182,7 +183,10 @@ def _resume_state(output: Path, topology: Topology, task: Task) -> tuple[Design 
     if not output.exists():
         notes.append(f"{output} does not exist yet: nothing to resume, starting afresh")
         return None, notes
-    design = read_design(output)
+    try:
+        design = read_design(output)
+    except InputError as exc:
+        raise SynthesisError(f"cannot resume: {exc}") from None
     if design.topology.parents != topology.parents or design.topology.joints != topology.joints:
         raise SynthesisError(
             f"{output}: cannot resume: it is a design of {design.notation or 'another topology'}"
@@ -233,10 +237,12 @@ def synthesize(
         Solve even when the topology is overconstrained for the task (a best fit).
     equations : str or Path, optional
         Write the design equations there, readable.
-    progress : optional
-        Passed to the solver (a :class:`handsynth._progress.ProgressBar`).
+    progress : ProgressBar, optional
+        Passed to the solver, which sets its count to the solutions found; its total is
+        set to the number of solutions still wanted.
     solver : callable, optional
-        Replaces :func:`handsynth.synthesis._solve.solve` (same signature); for tests.
+        Replaces :func:`handsynth.synthesis._solve.solve` (same signature: it is asked
+        for ``n_solutions`` minus the resumed ones, given those as ``known``); for tests.
 
     Returns
     -------
@@ -255,7 +261,10 @@ def synthesize(
     if not time_limit > 0:
         raise InputError(f"the time limit must be positive, got {time_limit!r}")
     if solver is None:
+        from handsynth.synthesis._solve import resolve_method
         from handsynth.synthesis._solve import solve as solver
+
+        resolve_method(method)  # an unknown method fails before any file is written
     topology = _as_topology(topology)
     if not isinstance(task, Task):
         task = load_task(task)
@@ -302,12 +311,15 @@ def synthesize(
         record.message = f"the file already has {len(record.known)} solutions"
         return record.report()
 
+    needed = n_solutions - len(record.known)
+    if isinstance(progress, ProgressBar):
+        progress.total = needed
     record.save()
     try:
         result = solver(
             problem,
             method=record.method,
-            n_solutions=n_solutions,
+            n_solutions=needed,
             time_limit=time_limit,
             seed=record.seed,
             callback=record.add,
