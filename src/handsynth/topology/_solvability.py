@@ -492,16 +492,8 @@ def edge_weight(joint_types: str, weights: dict[str, int | Fraction]) -> int | F
     return sum(weights[t] for t in joint_types)
 
 
-def planted_stats(
-    edge_w: int | Fraction, children: Sequence[PlantedStats], alpha: int | Fraction
-) -> PlantedStats:
-    """Stats of the planted subtree of an edge of weight ``edge_w`` over ``children``.
-
-    ``children``: the planted subtrees hanging from the edge's far end; empty for a
-    fingertip edge. ``alpha``: the fingertip prize from :func:`solvability_weights`.
-    """
-    if not children:
-        return PlantedStats(edge_w - alpha, math.inf)
+def _scan_children(children: Sequence[PlantedStats]) -> tuple:
+    """``(sum of negative hangs, smallest hang, second smallest hang, smallest inner)``."""
     neg = 0
     lo1 = lo2 = math.inf
     inner = math.inf
@@ -516,6 +508,20 @@ def planted_stats(
             lo2 = h
         if c.inner < inner:
             inner = c.inner
+    return neg, lo1, lo2, inner
+
+
+def planted_stats(
+    edge_w: int | Fraction, children: Sequence[PlantedStats], alpha: int | Fraction
+) -> PlantedStats:
+    """Stats of the planted subtree of an edge of weight ``edge_w`` over ``children``.
+
+    ``children``: the planted subtrees hanging from the edge's far end; empty for a
+    fingertip edge. ``alpha``: the fingertip prize from :func:`solvability_weights`.
+    """
+    if not children:
+        return PlantedStats(edge_w - alpha, math.inf)
+    neg, lo1, lo2, inner = _scan_children(children)
     hang = edge_w + (neg if lo1 < 0 else lo1)
     if len(children) >= 2:
         # cheapest set of >= 2 children: the two smallest plus every other negative one
@@ -532,20 +538,7 @@ def root_margin(children: Sequence[PlantedStats], alpha: int | Fraction) -> int 
     """
     if not children:
         raise InputError("a topology needs at least one edge")
-    neg = 0
-    lo1 = lo2 = math.inf
-    inner = math.inf
-    for c in children:
-        h = c.hang
-        if h < 0:
-            neg += h
-        if h < lo1:
-            lo2 = lo1
-            lo1 = h
-        elif h < lo2:
-            lo2 = h
-        if c.inner < inner:
-            inner = c.inner
+    neg, lo1, lo2, inner = _scan_children(children)
     best = neg if lo1 < 0 else lo1  # sets with the root as a terminal
     if inner < best:
         best = inner
