@@ -287,6 +287,7 @@ class DesignProblem:
                     a2p[j, 3 + c, 5 + c] = 1.0
         self._axis_to_pure = a2p
 
+        self._velocity_at_reference = bool(nv) and all(k == 0 for k in self.velocity_poses)
         self._build_indices()
 
     # -- layout helpers ---------------------------------------------------------------
@@ -575,14 +576,21 @@ class DesignProblem:
         return suf
 
     def _velocity_part(self, st: dict) -> tuple[np.ndarray, ...]:
-        """Branch quantities of every velocity state: exps, prefixes, moved twists, rates."""
+        """Branch quantities of every velocity state: exps, prefixes, moved twists, rates.
+
+        When every velocity state is at pose 1 (all joint values 0) the exponentials and
+        prefixes are identities and are returned as None; the moved twists are the twists.
+        """
         vp = np.array(self.velocity_poses, dtype=np.intp)
         values = st["values"][vp]  # (nv, n)
+        tw = self.kinematics._branch_gather(pure_dq(st["twists"]), np.zeros(8))  # (b, L, 8)
+        rates = self.kinematics._branch_gather(st["rates"][..., None], np.zeros(1))[..., 0]
+        if self._velocity_at_reference:
+            moved = np.broadcast_to(_vec6(tw), (len(vp), *tw.shape[:-1], 6))
+            return values, None, None, tw, moved, rates
         exps = self._branch_exponentials(st["twists"], values)
         pre = self._prefix(exps)[..., :-1, :]  # (nv, b, L, 8)
-        tw = self.kinematics._branch_gather(pure_dq(st["twists"]), np.zeros(8))  # (b, L, 8)
         moved = dq_sandwich(pre, tw)  # (nv, b, L, 8)
-        rates = self.kinematics._branch_gather(st["rates"][..., None], np.zeros(1))[..., 0]
         return values, exps, pre, tw, _vec6(moved), rates
 
     def residual(self, x: np.ndarray) -> np.ndarray:
@@ -656,6 +664,22 @@ class DesignProblem:
 
     def _velocity_jacobian(self, st: dict, jac: np.ndarray) -> None:
         values, exps, pre, tw, moved, rates = self._velocity_part(st)
+        if exps is None:
+            # all velocity states at pose 1: S_l^1 = S_l, so d S_l^1 depends on axis l only
+            # (the joint values at pose 1 are not unknowns)
+            d_moved = np.zeros((*moved.shape[:-2], moved.shape[-2], *moved.shape[-2:-1], 7, 6))
+            L = moved.shape[-2]
+            idx = np.arange(L)
+            d_moved[..., idx, idx, 1:, :] = _vec6(self._branch_axis_to_pure())
+        else:
+            d_moved = self._moved_derivatives(st, values, exps, pre, tw)
+        self._velocity_rows(st, jac, moved, rates, d_moved)
+
+    def _moved_derivatives(
+        self, st: dict, values: np.ndarray, exps: np.ndarray, pre: np.ndarray, tw: np.ndarray
+    ) -> np.ndarray:
+        """(nv, b, L(h), L(l), 7, 6) derivatives of the moved twists S_l^k by the 7 joint
+        parameters (value at the velocity pose, axis) of branch position h."""
         d_exps = self._branch_derivatives(st, values)  # (nv, b, L, 7, 8)
         L = exps.shape[-2]
         # y[h, l] = E_{h+1} ... E_{l-1} T_l (...)*, for h < l (0 otherwise)
@@ -677,6 +701,12 @@ class DesignProblem:
         direct = _vec6(dq_sandwich(pre[..., :, None, :], self._branch_axis_to_pure()))
         idx = np.arange(L)
         d_moved[..., idx, idx, 1:, :] += direct  # (nv, b, L, 6, 6)
+        return d_moved
+
+    def _velocity_rows(
+        self, st: dict, jac: np.ndarray, moved: np.ndarray, rates: np.ndarray, d_moved: np.ndarray
+    ) -> None:
+        """Write the twist and acceleration rows of the Jacobian into ``jac`` (flat)."""
         # twist rows
         w6 = self._w6
         d_twist = np.einsum("rbl,rbhlpc->rbhpc", rates, d_moved)
