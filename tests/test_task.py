@@ -493,7 +493,8 @@ def test_task_object_checks_shapes_and_units():
     ],
 )
 def test_random_task_is_solved_by_its_own_hand(topology, n_poses, kw):
-    from handsynth.synthesis._equations import DesignProblem
+    from handsynth.synthesis._equations import DesignProblem, DesignVariables
+    from handsynth.synthesis._verify import verify
 
     task, hand = random_task(topology, n_poses, seed=11, **kw)
     assert task.edges == topology.fingertips
@@ -505,6 +506,10 @@ def test_random_task_is_solved_by_its_own_hand(topology, n_poses, kw):
     assert np.all(hand.values[:, 0] == 0)
     problem = DesignProblem(topology, task)
     assert np.abs(problem.residual(problem.pack(hand))).max() < 1e-12
+    assert verify(topology, task, hand) < 1e-12
+    moved = DesignVariables(hand.axes, hand.values + 0.01, hand.rates, hand.accelerations)
+    moved.values[:, 0] = 0
+    assert verify(topology, task, moved) > 1e-4  # the check can fail
 
 
 def test_random_task_is_deterministic_and_round_trips(tmp_path):

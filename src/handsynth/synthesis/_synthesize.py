@@ -174,7 +174,10 @@ def _check_solvability(
     )
     if not force:
         raise OverconstrainedError(text + "; use force (--force) for a best fit")
-    notes.append(text + "; forced: the result is a best fit with its residual")
+    notes.append(
+        text + "; forced: solved anyway, an exact solution is unlikely and the report "
+        "gives the best residual reached (the best fit)"
+    )
     return False, listed
 
 

@@ -828,8 +828,10 @@ def random_task(
 
     The hand: every joint axis a random line (uniform direction) through a point uniform
     in the ball of radius ``scale`` about the origin (prismatic joints keep only the
-    direction); joint values uniform in ``[-angle, angle]`` radians for R and
-    ``[-scale/2, scale/2]`` for P at poses 2..m (0 at pose 1); every fingertip's reference
+    direction); joint values at poses 2..m of random sign and magnitude uniform in
+    ``[angle/4, angle]`` radians for R, ``[scale/8, scale/2]`` for P (0 at pose 1: every
+    joint moves between pose 1 and each other pose, since a joint that barely moves is
+    barely fixed by the task and makes an ill-conditioned one); every fingertip's reference
     frame a uniformly random rotation at a point uniform in the ball of radius
     ``scale``; joint rates and accelerations standard normal. The task is its forward
     kinematics (:class:`handsynth.kinematics.HandKinematics`), so the returned design
@@ -887,7 +889,8 @@ def random_task(
     axes = random_line(rng, scale, n)
     axes[prismatic, 3:] = 0.0
     values = np.zeros((n, n_poses))
-    values[:, 1:] = rng.uniform(-angle, angle, size=(n, n_poses - 1))
+    magnitude = rng.uniform(0.25 * angle, angle, size=(n, n_poses - 1))
+    values[:, 1:] = rng.choice([-1.0, 1.0], size=(n, n_poses - 1)) * magnitude
     values[prismatic, 1:] *= 0.5 * scale / angle
     q = rng.normal(size=(b, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
