@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from handsynth._progress import ProgressBar
 from handsynth.errors import InputError
 from handsynth.export import design_urdf, hand_drawing, viewer_html
 from handsynth.synthesis import Task, load_task
@@ -129,7 +130,7 @@ def design_pipeline(
     method: str = "default",
     output_dir: str | Path = "results",
     resume: bool = False,
-    progress: bool | None = None,
+    progress: bool = True,
 ) -> PipelineReport:
     """Run type synthesis, choice, solvability/mobility and dimensional synthesis.
 
@@ -155,8 +156,9 @@ def design_pipeline(
         Folder for every file written (created if needed).
     resume : bool
         Continue the synthesis of an earlier run in the same folder.
-    progress : bool or None
-        Progress bars on standard error (``None``: when it is a terminal).
+    progress : bool
+        Progress bars of the atlas and the synthesis on standard error (drawn only when
+        it is a terminal).
     """
     if not isinstance(task, Task):
         task = load_task(task)
@@ -191,18 +193,23 @@ def design_pipeline(
 
     files["design"] = out / "design.json"
     files["equations"] = out / "equations.txt"
-    synthesis = synthesize(
-        chosen,
-        task,
-        n_solutions=n_solutions,
-        time_limit=time_limit,
-        seed=seed,
-        method=method,
-        output=files["design"],
-        equations=files["equations"],
-        resume=resume,
-        progress=progress,
-    )
+    bar = ProgressBar(n_solutions, "synthesis", unit=" solutions") if progress else None
+    try:
+        synthesis = synthesize(
+            chosen,
+            task,
+            n_solutions=n_solutions,
+            time_limit=time_limit,
+            seed=seed,
+            method=method,
+            output=files["design"],
+            equations=files["equations"],
+            resume=resume,
+            progress=bar,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
     if synthesis.solutions:
         first = synthesis.solutions[0].variables
         ordered = synthesis.task
