@@ -24,9 +24,15 @@ Methods
 ``"multistart"``
     One Levenberg-Marquardt solve per random start, a start abandoned as soon as it
     stalls (:mod:`handsynth.synthesis._multistart`).
+``"staged"``
+    The tree solved part by part: its smallest tight part (a square subsystem of the
+    design equations) first, then the subtrees hanging from it for each of its
+    solutions (:mod:`handsynth.synthesis._decompose`); ``"multistart"`` when the tree
+    has no tight proper part.
 ``"default"``
     The fastest method on the benchmarks (``benchmarks/bench_synthesis.py``;
-    figures in ``docs/performance.md``): currently ``"multistart"``.
+    figures in ``docs/performance.md``): ``"staged"`` when the tree has a tight proper
+    part for the task, ``"multistart"`` otherwise.
 
 A problem is any object with the interface of ``DesignProblem``: ``n_unknowns``,
 ``residual(x)``, ``jacobian(x)``, ``project(x)``, ``random_start(rng)``,
@@ -57,6 +63,9 @@ POLISH_TARGET = 1e-10
 """Residual below which a candidate is not polished further."""
 
 DEFAULT_METHOD = "multistart"
+
+STAGED_METHOD = "staged"
+"""Solved by :func:`handsynth.synthesis._decompose.solve_staged`, not by attempts."""
 
 _POLISH_OPTIONS = LMOptions(
     tolerance=1e-13, max_iterations=6, stall_window=10**6, initial_damping=1e-9
@@ -129,8 +138,8 @@ class SolveResult:
 def resolve_method(method: str) -> str:
     """The name of the method ``method`` stands for; InputError for an unknown one."""
     name = DEFAULT_METHOD if method == "default" else method
-    if name not in METHODS:
-        known = ", ".join(["default", *sorted(METHODS)])
+    if name not in METHODS and name != STAGED_METHOD:
+        known = ", ".join(["default", *sorted([*METHODS, STAGED_METHOD])])
         raise InputError(f"unknown synthesis method {method!r} (choose one of {known})")
     return name
 
@@ -207,7 +216,7 @@ def solve(
     problem : DesignProblem
         The design equations (see the module docstring for the interface).
     method : str
-        ``"default"``, ``"multistart"`` or ``"ga-lm"``.
+        ``"default"``, ``"multistart"``, ``"staged"`` or ``"ga-lm"``.
     n_solutions : int
         New distinct solutions wanted; ``known`` ones do not count.
     time_limit : float
@@ -235,6 +244,29 @@ def solve(
     SolveResult
     """
     name = resolve_method(method)
+    if method in ("default", STAGED_METHOD):
+        from handsynth.synthesis._decompose import has_decomposition, solve_staged
+
+        topology = getattr(problem, "topology", None)
+        task = getattr(problem, "task", None)
+        if (
+            topology is not None
+            and task is not None
+            and has_decomposition(topology, task.n_conditions)
+        ):
+            return solve_staged(
+                problem,
+                n_solutions=n_solutions,
+                time_limit=time_limit,
+                seed=seed,
+                callback=callback,
+                known=known,
+                first_start=first_start,
+                progress=progress,
+                max_starts=max_starts,
+                dedup_tolerance=dedup_tolerance,
+            )
+        name = DEFAULT_METHOD
     with single_threaded_blas():
         return _solve(
             problem,
