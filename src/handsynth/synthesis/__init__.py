@@ -1,5 +1,12 @@
 """Dimensional synthesis: tasks, design equations, solvers, verification, design files."""
 
+from handsynth.synthesis._decompose import (
+    Stage,
+    decomposition,
+    describe_decomposition,
+    piece_task,
+    solve_staged,
+)
 from handsynth.synthesis._design_file import Design, DesignSolution, read_design, write_design
 from handsynth.synthesis._equations import DesignCounts, DesignProblem, DesignVariables
 from handsynth.synthesis._solve import Solution, SolveResult, solve
@@ -23,14 +30,19 @@ __all__ = [
     "DesignVariables",
     "Solution",
     "SolveResult",
+    "Stage",
     "SynthesisReport",
     "Task",
     "VelocityState",
+    "decomposition",
+    "describe_decomposition",
     "load_task",
+    "piece_task",
     "random_task",
     "read_design",
     "save_task",
     "solve",
+    "solve_staged",
     "synthesize",
     "verify",
     "verify_details",
