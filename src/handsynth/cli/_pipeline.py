@@ -28,7 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--solutions", type=int, default=3, help="distinct solutions wanted (3)")
     p.add_argument("--time-limit", type=float, default=60.0, help="solver seconds (60)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--method", default="default", help="solver method (default, ga-lm, ...)")
+    p.add_argument(
+        "--method", default="default", help="solver method: default, staged, multistart, ga-lm"
+    )
     p.add_argument("-o", "--output", default="results", help="output folder (results)")
     p.add_argument("--resume", action="store_true", help="continue an earlier run's synthesis")
     p.set_defaults(func=run)

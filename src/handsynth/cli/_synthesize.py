@@ -72,7 +72,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--seed", type=int, default=0, help="solver seed (default 0)")
     parser.add_argument(
-        "--method", default="default", metavar="M", help='solver method ("default", "ga-lm")'
+        "--method",
+        default="default",
+        metavar="M",
+        help="solver method: default (staged when the equations decompose, else "
+        "multistart), staged, multistart, ga-lm (the paper's)",
     )
     parser.add_argument("-o", "--output", required=True, help="design file to write (JSON)")
     parser.add_argument("--equations", metavar="FILE", help="also write the design equations")
