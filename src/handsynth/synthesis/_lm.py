@@ -15,6 +15,11 @@ from an analytic block computation), where one evaluation costs far more than th
 - early abandonment: a start that has not lowered its cost by a given factor within a
   window of iterations is stopped, since a random start that stalls at a nonzero
   residual almost never recovers and a fresh start is cheaper;
+- optional geodesic acceleration (Transtrum and Sethna, *Improvements to the
+  Levenberg-Marquardt algorithm for nonlinear least-squares minimization*, 2012): the
+  second directional derivative of the residual along the step, from one extra residual
+  evaluation, gives a second-order correction that follows a curved valley instead of
+  crawling along it; it reuses the Cholesky factor of the damped normal equations;
 - a deadline (``time.monotonic()`` value) checked between iterations.
 
 The caller gets the best iterate seen, its residual, and why the solver stopped.
@@ -36,6 +41,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
 
 Vector = np.ndarray
 ResidualFunction = Callable[[Vector], Vector]
@@ -66,6 +72,14 @@ class LMOptions:
     marquardt_scaling : bool
         Damp each unknown by the running maximum of its squared column norm (Moré's
         scaling) instead of uniformly (Levenberg's).
+    geodesic_acceleration : bool
+        Add the geodesic acceleration ``a = -M^-1 J^T r''/2`` to every step ``v``, with
+        ``r''`` the second directional derivative of the residual along ``v`` by finite
+        differences, when ``|a| <= geodesic_ratio |v|``.
+    geodesic_ratio : float
+        Largest ``|a| / |v|`` for which the acceleration is used.
+    geodesic_step : float
+        Finite-difference step, as a fraction of ``v``, for ``r''``.
     """
 
     tolerance: float = 1e-12
@@ -76,6 +90,9 @@ class LMOptions:
     initial_damping: float = 1e-3
     min_decrease: float = 1.0 / 3.0
     marquardt_scaling: bool = True
+    geodesic_acceleration: bool = False
+    geodesic_ratio: float = 0.75
+    geodesic_step: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -136,8 +153,10 @@ def levenberg_marquardt(
     options : LMOptions
         Tolerances, iteration limit, stall detection.
     project : callable, optional
-        ``x -> x`` applied to the start and to every accepted iterate; it must not
-        change the residual much (a retraction onto the constraint set).
+        ``x -> x`` applied to the start and to every trial iterate before its residual is
+        evaluated: a retraction onto the constraint set (which must not change the
+        residual much), or a map that only lowers the cost, such as solving the unknowns
+        the residual is linear in by least squares (variable projection).
     deadline : float, optional
         ``time.monotonic()`` value after which the run stops with reason ``"deadline"``.
     r0 : ndarray, optional
@@ -178,18 +197,23 @@ def levenberg_marquardt(
             reason = "deadline"
             break
         n_iter += 1
-        M = A + np.diag(mu * scale)
+        M = A.copy()
+        M[np.diag_indices_from(M)] += mu * scale
         try:
-            step = -np.linalg.solve(M, g)
-        except np.linalg.LinAlgError:
+            factor = cho_factor(M, check_finite=False)
+            step = -cho_solve(factor, g, check_finite=False)
+        except (np.linalg.LinAlgError, ValueError):
             mu *= nu
             nu *= 2.0
-            if mu > 1e20:
+            if mu > 1e20 or not np.isfinite(mu):
                 reason = "singular"
                 break
             continue
+        move = step
+        if options.geodesic_acceleration:
+            move = step + _geodesic_acceleration(residual, x, columns, r, J, step, factor, options)
         x_new = x.copy()
-        x_new[columns] += step
+        x_new[columns] += move
         if project is not None:
             x_new = project(x_new)
         r_new = residual(x_new)
@@ -226,6 +250,30 @@ def levenberg_marquardt(
                 reason = "stalled"
                 break
     return LMResult(x, float(np.max(np.abs(r))), cost, n_iter, n_jac, reason)
+
+
+def _geodesic_acceleration(
+    residual: ResidualFunction,
+    x: Vector,
+    columns: slice | np.ndarray,
+    r: Vector,
+    J: np.ndarray,
+    step: Vector,
+    factor: tuple[np.ndarray, bool],
+    options: LMOptions,
+) -> Vector:
+    """The second-order correction ``a`` of ``step`` (zero when it is too large)."""
+    h = options.geodesic_step
+    x_h = x.copy()
+    x_h[columns] += h * step
+    r_h = residual(x_h)
+    second = (2.0 / h) * ((r_h - r) / h - J @ step)
+    if not np.all(np.isfinite(second)):
+        return np.zeros_like(step)
+    acceleration = -0.5 * cho_solve(factor, J.T @ second, check_finite=False)
+    if np.linalg.norm(acceleration) <= options.geodesic_ratio * np.linalg.norm(step):
+        return acceleration
+    return np.zeros_like(step)
 
 
 _OPENBLAS_CONTROLS = (

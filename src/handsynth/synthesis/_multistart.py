@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from handsynth.synthesis._lm import LMOptions, levenberg_marquardt
+from handsynth.synthesis._varpro import rate_refit
 
 # Salt of the start generators, so that the stream of start k never coincides with a
 # generator a task maker seeded with the same plain integer.
@@ -45,20 +46,24 @@ class Attempt:
     n_evaluations: int
 
 
-# Tuned on the design equations (benchmarks/bench_synthesis.py): a start that has not
-# halved its cost in 15 iterations has almost never reached a root later. The iterates
-# are not projected onto the Plücker quadric: the constraints are residuals already, and
+# Tuned on the design equations (benchmarks/bench_synthesis.py). The iterates are not
+# projected onto the Plücker quadric: the constraints are residuals already, and
 # projecting (which rescales an axis without its rates) fought the steps: 20 of 120
 # random starts converged with projection, 29 without, on 2-(1-(2,2),2); on 3-(2,2,2)
 # with velocities none converged from the true design moved by 0.03 with projection.
-# The driver projects and polishes the converged point.
+# The driver projects and polishes the converged point. Geodesic acceleration with
+# Nielsen's damping decrease capped at 1/3 and a stall window of 25 iterations made
+# converging starts 6 times as frequent on 3-(2,2,2) with velocities (104 against 17 of
+# 1000) and twice on 2-(1-(2,2),2) (124 against 71 of 300); solving the rates by least
+# squares at every trial iterate (_varpro.rate_refit) raised the first to 136 of 1000.
 MULTISTART_OPTIONS = LMOptions(
     tolerance=1e-11,
-    max_iterations=150,
-    stall_window=15,
+    max_iterations=300,
+    stall_window=25,
     stall_factor=0.5,
     initial_damping=1e-2,
-    min_decrease=0.1,
+    min_decrease=1.0 / 3.0,
+    geodesic_acceleration=True,
 )
 
 
@@ -69,6 +74,10 @@ def multistart_attempt(
     options: LMOptions = MULTISTART_OPTIONS,
 ) -> Attempt:
     """One Levenberg-Marquardt solve from ``problem.random_start(rng)`` (unprojected).
+
+    The joint rates of a task with velocity states (and no acceleration states) are
+    solved by linear least squares at the start and at every trial iterate
+    (:func:`~handsynth.synthesis._varpro.rate_refit`).
 
     Parameters
     ----------
@@ -86,6 +95,7 @@ def multistart_attempt(
         x0,
         options=options,
         deadline=deadline,
+        project=rate_refit(problem),
     )
     candidates = (result.x,) if result.converged else ()
     return Attempt(candidates, result.max_residual, result.n_jacobians)

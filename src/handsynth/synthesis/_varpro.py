@@ -1,0 +1,71 @@
+"""Joint rates by linear least squares: a partial variable projection of the design equations.
+
+The twist equations of velocity state ``r`` at pose ``k``,
+``sum_{j in B_i} thetadot_j^r S_j^k = V_r^i`` for every fingertip ``i``, are linear in the
+joint rates once the axes and the joint values at pose ``k`` are given: ``A_r(x) rates_r =
+V_r`` with ``A_r`` of shape ``(6 b, n)``, column ``j`` holding the moved twist ``S_j^k`` in
+the rows of every fingertip whose branch contains joint ``j`` (rows weighted as in the
+residual: linear parts divided by the length scale). No other equation of a task without
+accelerations involves the rates, so replacing them by the least-squares solution of this
+system never raises the cost, and a local solver that does so at its start and at every
+trial iterate searches over the axes and joint values only (the rates follow them),
+as in the variable projection method of Golub and Pereyra.
+
+Tasks with acceleration states are left alone: their acceleration equations are
+quadratic in the rates, so the twist rows alone do not give the best rates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = ["rate_refit"]
+
+
+def rate_refit(problem: Any) -> Callable[[np.ndarray], np.ndarray] | None:
+    """``x -> x`` with every velocity state's rates solved by linear least squares.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+        Any other object (or a problem without velocity states, or with acceleration
+        states) gives None: there is nothing to eliminate.
+
+    Returns
+    -------
+    callable or None
+        ``refit(x)``, ``x`` of shape ``(n_unknowns,)``: a copy of ``x`` whose rates are the
+        minimum-norm least-squares solutions of the twist equations at the axes and values
+        of ``x``; the other unknowns are unchanged.
+    """
+    required = ("_state", "_velocity_part", "_rate_cols", "_twists", "_w6", "kinematics")
+    if not all(hasattr(problem, name) for name in required):
+        return None
+    if getattr(problem, "n_velocity_states", 0) == 0:
+        return None
+    if getattr(problem, "n_acceleration_states", 0) != 0:
+        return None
+    kinematics = problem.kinematics
+    branch_index = kinematics.branch_index  # (b, L), padded with n
+    b = branch_index.shape[0]
+    n = int(problem.n_joints)
+    fingertip, position = np.nonzero(kinematics.branch_mask)
+    rows = (fingertip[:, None] * 6 + np.arange(6)).ravel()
+    cols = np.repeat(branch_index[fingertip, position], 6)
+    weights = np.tile(problem._w6, len(fingertip))
+    targets = [(twists * problem._w6).ravel() for twists in problem._twists]  # (6 b,) each
+    rate_cols = problem._rate_cols  # (n, nv)
+
+    def refit(x: np.ndarray) -> np.ndarray:
+        moved = problem._velocity_part(problem._state(x))[4]  # (nv, b, L, 6)
+        out = np.array(x, dtype=float)
+        for r, target in enumerate(targets):
+            matrix = np.zeros((6 * b, n))
+            matrix[rows, cols] = moved[r][fingertip, position].ravel() * weights
+            out[rate_cols[:, r]] = np.linalg.lstsq(matrix, target, rcond=None)[0]
+        return out
+
+    return refit
