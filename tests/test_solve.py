@@ -13,6 +13,7 @@ from handsynth.synthesis._dedup import DistinctDesigns, design_distance
 from handsynth.synthesis._lm import LMOptions, levenberg_marquardt, single_threaded_blas
 from handsynth.synthesis._multistart import start_generator
 from handsynth.synthesis._solve import VERIFY_TOLERANCE, solve
+from handsynth.synthesis._varpro import rate_refit
 from handsynth.topology._notation import parse_topology
 
 
@@ -61,11 +62,68 @@ def test_levenberg_marquardt_moves_only_free_unknowns():
     assert result.x[1] == 1.0
 
 
+def _rosenbrock(x: np.ndarray) -> np.ndarray:
+    return np.array([10.0 * (x[1] - x[0] ** 2), 1.0 - x[0]])
+
+
+def _rosenbrock_jacobian(x: np.ndarray) -> np.ndarray:
+    return np.array([[-20.0 * x[0], 10.0], [-1.0, 0.0]])
+
+
+@pytest.mark.parametrize("x0", [[-1.2, 1.0], [-2.0, 3.0], [3.0, -2.0]])
+def test_geodesic_acceleration_follows_a_curved_valley_in_fewer_steps(x0):
+    plain = LMOptions(max_iterations=500, stall_window=10**6)
+    geodesic = LMOptions(max_iterations=500, stall_window=10**6, geodesic_acceleration=True)
+    runs = [
+        levenberg_marquardt(_rosenbrock, _rosenbrock_jacobian, np.array(x0), options=options)
+        for options in (plain, geodesic)
+    ]
+    for result in runs:
+        assert result.converged
+        assert np.allclose(result.x, [1.0, 1.0], atol=1e-10)
+    assert runs[1].n_iterations < runs[0].n_iterations
+
+
 def test_single_threaded_blas_leaves_results_unchanged():
     a = np.random.default_rng(0).normal(size=(60, 60))
     with single_threaded_blas():
         inside = a @ a
     assert np.allclose(inside, a @ a)
+
+
+# -- rates by least squares ---------------------------------------------------------------
+
+
+def test_rate_refit_recovers_the_rates_of_a_design():
+    topology = parse_topology("3-(2,2,2)")
+    task, design = random_task(topology, 3, velocities=(1, 2), seed=4)
+    problem = DesignProblem(topology, task)
+    refit = rate_refit(problem)
+    assert refit is not None
+    x = problem.pack(design)
+    wrong = x.copy()
+    wrong[problem._rate_cols] += np.random.default_rng(0).normal(size=problem._rate_cols.shape)
+    assert np.abs(problem.residual(wrong)).max() > 1e-2
+    fitted = refit(wrong)
+    assert np.allclose(fitted, x, atol=1e-9)
+    assert np.abs(problem.residual(fitted)).max() < 1e-10
+    # elsewhere the rates are the least-squares solution: the twist rows are orthogonal
+    # to the rate columns of the Jacobian
+    y = refit(problem.random_start(np.random.default_rng(3)))
+    jac, res = problem.jacobian(y), problem.residual(y)
+    rate_columns = problem._rate_cols.ravel()
+    gradient = jac[:, rate_columns].T @ res
+    assert np.abs(gradient).max() < 1e-10 * max(1.0, np.abs(jac[:, rate_columns]).max())
+    assert np.array_equal(
+        np.delete(y, rate_columns),
+        np.delete(problem.random_start(np.random.default_rng(3)), rate_columns),
+    )
+
+
+def test_rate_refit_is_none_without_velocities_or_with_accelerations():
+    assert rate_refit(_problem("2-(1,1)", 3, seed=1)) is None
+    assert rate_refit(_problem("2-(1,1)", 2, seed=1, velocities=(1,), accelerations=(1,))) is None
+    assert rate_refit(object()) is None
 
 
 # -- dedup ----------------------------------------------------------------------------------
@@ -198,6 +256,15 @@ def test_random_tasks_of_sample_topologies_are_solved(notation, n_poses):
     result = solve(problem, n_solutions=1, time_limit=30.0, seed=1)
     assert result.status == "solved", result.message
     assert verify(problem.topology, problem.task, result.solutions[0].variables) < 1e-9
+
+
+def test_three_fingers_with_velocity_states_are_solved_quickly():
+    # the 72 x 72 system of 3-(2,2,2) with 3 poses and 2 velocity states at pose 1
+    problem = _problem("3-(2,2,2)", 3, seed=3, velocities=(1, 1))
+    result = solve(problem, n_solutions=1, time_limit=20.0, seed=3)
+    assert result.status == "solved", result.message
+    assert verify(problem.topology, problem.task, result.solutions[0].variables) < 1e-9
+    assert result.n_starts <= 40
 
 
 def test_ga_lm_solves_a_small_problem():
