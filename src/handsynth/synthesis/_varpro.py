@@ -56,16 +56,19 @@ def rate_refit(problem: Any) -> Callable[[np.ndarray], np.ndarray] | None:
     rows = (fingertip[:, None] * 6 + np.arange(6)).ravel()
     cols = np.repeat(branch_index[fingertip, position], 6)
     weights = np.tile(problem._w6, len(fingertip))
-    targets = [(twists * problem._w6).ravel() for twists in problem._twists]  # (6 b,) each
+    # velocity states at the same pose share their matrix: one solve per pose
+    poses = np.asarray(problem.velocity_poses)
+    groups = [np.flatnonzero(poses == k) for k in np.unique(poses)]
+    targets = [(problem._twists[g] * problem._w6).reshape(len(g), -1).T for g in groups]
     rate_cols = problem._rate_cols  # (n, nv)
 
     def refit(x: np.ndarray) -> np.ndarray:
         moved = problem._velocity_part(problem._state(x))[4]  # (nv, b, L, 6)
         out = np.array(x, dtype=float)
-        for r, target in enumerate(targets):
+        for group, target in zip(groups, targets, strict=True):
             matrix = np.zeros((6 * b, n))
-            matrix[rows, cols] = moved[r][fingertip, position].ravel() * weights
-            out[rate_cols[:, r]] = np.linalg.lstsq(matrix, target, rcond=None)[0]
+            matrix[rows, cols] = moved[group[0]][fingertip, position].ravel() * weights
+            out[rate_cols[:, group]] = np.linalg.lstsq(matrix, target, rcond=None)[0]
         return out
 
     return refit
