@@ -265,6 +265,10 @@ def test_three_fingers_with_velocity_states_are_solved_quickly():
     assert result.status == "solved", result.message
     assert verify(problem.topology, problem.task, result.solutions[0].variables) < 1e-9
     assert result.n_starts <= 40
+    again = solve(problem, n_solutions=1, time_limit=20.0, seed=3)
+    assert again.solutions[0].start == result.solutions[0].start
+    assert np.array_equal(again.solutions[0].variables.axes, result.solutions[0].variables.axes)
+    assert np.array_equal(again.solutions[0].variables.rates, result.solutions[0].variables.rates)
 
 
 def test_ga_lm_solves_a_small_problem():
