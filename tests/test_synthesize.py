@@ -217,3 +217,21 @@ def test_task_file_and_notation_are_accepted(tmp_path):
     report = synthesize("2-(2,2)", str(path), solver=StubSolver(hand))
     assert report.notation == "2R-(2R,2R)"
     assert load_task(path).n_poses == report.task.n_poses
+
+
+def test_forced_overconstrained_task_gets_a_written_best_fit(tmp_path):
+    # a 3R finger's task for 4 poses asks too much of a 2R chain (m(2R) = 3): no exact
+    # solution, so a forced run reports and writes its least-squares best fit
+    task, _ = random_task(Topology([0], [3]), 4, seed=3)
+    chain = Topology([0], [2])
+    out = tmp_path / "fit.json"
+    report = synthesize(chain, task, force=True, time_limit=1.5, output=out)
+    assert not report.solutions and report.status == "no_solution"
+    assert report.best_fit is not None
+    fit = report.best_fit
+    assert 1e-6 < fit.residual < 10
+    assert verify(chain, report.task, fit.variables) == pytest.approx(fit.residual, rel=1e-6)
+    assert "best fit" in report.summary()
+    design = read_design(out)
+    assert design.best_fit is not None and not design.solutions
+    assert design.best_fit.residual == pytest.approx(fit.residual)

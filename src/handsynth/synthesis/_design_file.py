@@ -105,6 +105,9 @@ class Design:
     run : dict
         Run metadata: method, seed, status, n_starts, elapsed, n_solutions, time_limit,
         best_residual, message, version.
+    best_fit : DesignSolution or None
+        Only when no solution was found (a forced run of an overconstrained task): the
+        least-squares best fit and its residual, not a solution.
     """
 
     topology: Topology
@@ -113,6 +116,7 @@ class Design:
     counts: dict[str, int]
     solutions: tuple[DesignSolution, ...] = ()
     run: dict[str, Any] = field(default_factory=dict)
+    best_fit: DesignSolution | None = None
 
 
 def topology_record(topology: Topology) -> dict[str, Any]:
@@ -139,22 +143,26 @@ def design_to_dict(design: Design) -> dict[str, Any]:
     topo = topology_record(design.topology)
     topo["notation"] = design.notation or topo["notation"]
     problem = DesignProblem(design.topology, design.task)
-    return {
+
+    def record(s: DesignSolution) -> dict[str, Any]:
+        return {
+            "residual": _float(s.residual),
+            "start": s.start,
+            "elapsed": None if s.elapsed is None else _float(s.elapsed),
+            "joints": problem.design_joints(s.variables),
+        }
+
+    out = {
         "schema": SCHEMA,
         "topology": topo,
         "task": task_to_dict(design.task),
         "counts": counts_record(design.counts),
-        "solutions": [
-            {
-                "residual": _float(s.residual),
-                "start": s.start,
-                "elapsed": None if s.elapsed is None else _float(s.elapsed),
-                "joints": problem.design_joints(s.variables),
-            }
-            for s in design.solutions
-        ],
+        "solutions": [record(s) for s in design.solutions],
         "run": {"version": __version__, **_plain(design.run)},
     }
+    if design.best_fit is not None:
+        out["best_fit"] = record(design.best_fit)
+    return out
 
 
 def write_design(design: Design, path: str | Path) -> None:
@@ -230,6 +238,9 @@ def design_from_dict(data: Any, *, source: str = "design") -> Design:
     run = data.get("run", {})
     if not isinstance(run, Mapping):
         raise fail("run must be an object")
+    best_fit = data.get("best_fit")
+    if best_fit is not None:
+        best_fit = _read_solution(best_fit, topology, task, "best fit", fail)
     return Design(
         topology=topology,
         notation=notation,
@@ -237,6 +248,7 @@ def design_from_dict(data: Any, *, source: str = "design") -> Design:
         counts={k: int(counts[k]) for k in _COUNT_KEYS},
         solutions=solutions,
         run=dict(run),
+        best_fit=best_fit,
     )
 
 

@@ -39,11 +39,14 @@ class Attempt:
         Smallest largest-absolute-residual seen in this attempt.
     n_evaluations : int
         Jacobian evaluations spent.
+    best_x : ndarray or None
+        The point with ``best_residual`` (the best fit when nothing converged).
     """
 
     candidates: tuple[np.ndarray, ...]
     best_residual: float
     n_evaluations: int
+    best_x: np.ndarray | None = None
 
 
 # Tuned on the design equations (benchmarks/bench_synthesis.py). The iterates are not
@@ -98,4 +101,4 @@ def multistart_attempt(
         project=rate_refit(problem),
     )
     candidates = (result.x,) if result.converged else ()
-    return Attempt(candidates, result.max_residual, result.n_jacobians)
+    return Attempt(candidates, result.max_residual, result.n_jacobians, result.x)

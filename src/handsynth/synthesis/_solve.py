@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -124,6 +124,10 @@ class SolveResult:
         One line for the user.
     method : str
         The method that ran (``"default"`` resolved to its name).
+    best_fit : Solution or None
+        When no solution was found: the point of smallest residual any start reached,
+        projected and polished, with its verified residual (a least-squares best fit, as
+        for an overconstrained task solved with ``force``); ``None`` otherwise.
     """
 
     solutions: list[Solution]
@@ -133,6 +137,7 @@ class SolveResult:
     status: str
     message: str
     method: str
+    best_fit: Solution | None = None
 
 
 def resolve_method(method: str) -> str:
@@ -316,6 +321,7 @@ def _solve(
     )
     solutions: list[Solution] = []
     best_residual = float("inf")
+    best_point: tuple[float, int, np.ndarray] | None = None
     start = first_start
     n_starts = 0
     while len(solutions) < n_solutions:
@@ -324,6 +330,10 @@ def _solve(
         attempt = attempt_function(problem, start_generator(seed, start), deadline)
         n_starts += 1
         best_residual = min(best_residual, attempt.best_residual)
+        if attempt.best_x is not None and (
+            best_point is None or attempt.best_residual < best_point[0]
+        ):
+            best_point = (attempt.best_residual, start, attempt.best_x)
         for candidate in attempt.candidates:
             x, residual = polish(problem, candidate, verify)
             best_residual = min(best_residual, residual)
@@ -344,7 +354,12 @@ def _solve(
                 len(solutions), postfix=f"starts {n_starts}, best residual {best_residual:.1e}"
             )
     elapsed = time.monotonic() - started
-    return _result(solutions, best_residual, n_starts, elapsed, n_solutions, name, max_starts)
+    result = _result(solutions, best_residual, n_starts, elapsed, n_solutions, name, max_starts)
+    if solutions or best_point is None:
+        return result
+    x, residual = polish(problem, best_point[2], verify)
+    fit = Solution(problem.unpack(x), residual, time.monotonic() - started, best_point[1])
+    return replace(result, best_fit=fit)
 
 
 def _result(

@@ -78,6 +78,9 @@ class SynthesisReport:
         Files written.
     notes : tuple of str
         Remarks for the user (normalised quaternions, free parameters, forced runs, ...).
+    best_fit : DesignSolution or None
+        When no solution was found: the least-squares best fit and its residual (written
+        to the design file as ``best_fit``; the answer to a forced overconstrained task).
     message : str
         The solver's message.
     """
@@ -100,6 +103,7 @@ class SynthesisReport:
     equations: Path | None = None
     notes: tuple[str, ...] = field(default=())
     message: str = ""
+    best_fit: DesignSolution | None = None
 
     def summary(self) -> str:
         """A short human summary: counts, solutions found, time, best residual."""
@@ -126,6 +130,11 @@ class SynthesisReport:
                 f"no solution found in {self.elapsed:.1f} s, {self.n_starts} starts "
                 f"(best residual {self.best_residual:.2e}, {self.status})"
             )
+            if self.best_fit is not None:
+                lines.append(
+                    f"best fit: largest task residual {self.best_fit.residual:.3e}"
+                    + (" (written as best_fit)" if self.output is not None else "")
+                )
         for note in self.notes:
             lines.append(f"note: {note}")
         if self.output is not None:
@@ -363,6 +372,7 @@ class _RunRecord:
     n_starts: int = 0
     previous_elapsed: float = 0.0
     best_residual: float = math.inf
+    best_fit: DesignSolution | None = None
     status: str = "running"
     message: str = ""
     clock: float = field(default_factory=time.monotonic)
@@ -416,6 +426,14 @@ class _RunRecord:
         self.n_starts = max(self.n_starts, self.first_start + int(result.n_starts))
         self.best_residual = min(self.best_residual, float(result.best_residual))
         self.method = str(result.method or self.method)
+        fit = getattr(result, "best_fit", None)
+        if fit is not None and not self.found:
+            self.best_fit = DesignSolution(
+                variables=fit.variables,
+                residual=float(fit.residual),
+                start=int(fit.start),
+                elapsed=self.previous_elapsed + float(fit.elapsed),
+            )
 
     def save(self) -> None:
         """Write the design file atomically (nothing without an output)."""
@@ -440,6 +458,7 @@ class _RunRecord:
             counts=counts_record(self.counts),
             solutions=tuple(self.found),
             run=run,
+            best_fit=self.best_fit,
         )
         write_design(design, self.output)
 
@@ -463,4 +482,5 @@ class _RunRecord:
             equations=self.equations,
             notes=tuple(self.notes),
             message=self.message,
+            best_fit=self.best_fit,
         )
