@@ -712,7 +712,6 @@ def solve_staged(
     ``budget``: consecutive failed starts after which a piece is given up for the
     current solution of the part it hangs from.
     """
-    from handsynth.errors import InputError
     from handsynth.synthesis._lm import single_threaded_blas
     from handsynth.synthesis._solve import (
         VERIFY_TOLERANCE,
@@ -721,6 +720,7 @@ def solve_staged(
         _revolute_mask,
         _solve,
         _verifier,
+        check_run_arguments,
         polish,
     )
 
@@ -742,12 +742,7 @@ def solve_staged(
                 max_starts,
                 dedup_tolerance,
             )
-    if n_solutions < 1:
-        raise InputError(f"n_solutions must be at least 1, got {n_solutions}")
-    if not time_limit > 0:
-        raise InputError(f"time_limit must be positive, got {time_limit}")
-    if first_start < 0:
-        raise InputError(f"first_start must be non-negative, got {first_start}")
+    check_run_arguments(n_solutions, time_limit, first_start)
     started = time.monotonic()
     ctx = _Context(
         seed, started + float(time_limit), int(budget), dedup_tolerance, progress=progress

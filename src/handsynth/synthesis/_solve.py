@@ -149,6 +149,16 @@ def resolve_method(method: str) -> str:
     return name
 
 
+def check_run_arguments(n_solutions: int, time_limit: float, first_start: int) -> None:
+    """InputError for a run that asks for no solution, no time or a negative start."""
+    if n_solutions < 1:
+        raise InputError(f"n_solutions must be at least 1, got {n_solutions}")
+    if not time_limit > 0:
+        raise InputError(f"time_limit must be positive, got {time_limit}")
+    if first_start < 0:
+        raise InputError(f"first_start must be non-negative, got {first_start}")
+
+
 def _verifier(problem: Any) -> Callable[[Any], float]:
     """``DesignVariables -> largest task residual`` for this problem."""
     topology = getattr(problem, "topology", None)
@@ -301,12 +311,7 @@ def _solve(
     max_starts: int | None,
     dedup_tolerance: float,
 ) -> SolveResult:
-    if n_solutions < 1:
-        raise InputError(f"n_solutions must be at least 1, got {n_solutions}")
-    if not time_limit > 0:
-        raise InputError(f"time_limit must be positive, got {time_limit}")
-    if first_start < 0:
-        raise InputError(f"first_start must be non-negative, got {first_start}")
+    check_run_arguments(n_solutions, time_limit, first_start)
     attempt_function = METHODS[name]
     started = time.monotonic()
     deadline = started + float(time_limit)
