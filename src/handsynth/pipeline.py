@@ -103,6 +103,7 @@ class PipelineReport:
                 f"M_locked = {self.check.mobility.M_locked}, "
                 + ("requirement met" if self.check.mobility_ok else "requirement NOT met")
             )
+            lines += [f"  - {reason}" for reason in self.check.mobility_reasons]
         lines.append("dimensional synthesis:")
         lines += ["  " + line for line in self.synthesis.summary().splitlines()]
         lines.append("files:")
