@@ -33,15 +33,13 @@ BLAS thread pool for the duration of a solve and restores it afterwards.
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import glob
-import os
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
+from threadpoolctl import threadpool_limits
 
 Vector = np.ndarray
 ResidualFunction = Callable[[Vector], Vector]
@@ -276,63 +274,8 @@ def _geodesic_acceleration(
     return np.zeros_like(step)
 
 
-_OPENBLAS_CONTROLS = (
-    ("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
-    ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads"),
-    ("openblas_set_num_threads64_", "openblas_get_num_threads64_"),
-    ("openblas_set_num_threads", "openblas_get_num_threads"),
-)
-
-
-def _openblas_handles() -> list[tuple[Callable[[int], None], Callable[[], int]]]:
-    """``(set, get)`` thread-count functions of the OpenBLAS builds numpy and scipy ship."""
-    import numpy
-    import scipy
-
-    handles = []
-    for package in (numpy, scipy):
-        root = os.path.dirname(os.path.dirname(package.__file__ or ""))
-        name = package.__name__
-        pattern = os.path.join(root, f"{name}.libs", "*openblas*")
-        for path in sorted(glob.glob(pattern)):
-            try:
-                library = ctypes.CDLL(path)
-            except OSError:
-                continue
-            for set_name, get_name in _OPENBLAS_CONTROLS:
-                setter = getattr(library, set_name, None)
-                getter = getattr(library, get_name, None)
-                if setter is not None and getter is not None:
-                    setter.argtypes = [ctypes.c_int]
-                    getter.restype = ctypes.c_int
-                    handles.append((setter, getter))
-                    break
-    return handles
-
-
 @contextlib.contextmanager
 def single_threaded_blas() -> Iterator[None]:
-    """Run the block with one BLAS thread (threadpoolctl when installed, else OpenBLAS).
-
-    Does nothing where neither is found (another BLAS, another platform layout).
-    """
-    try:
-        from threadpoolctl import threadpool_limits  # type: ignore[import-not-found]
-    except ImportError:
-        threadpool_limits = None
-    if threadpool_limits is not None:
-        with threadpool_limits(limits=1, user_api="blas"):
-            yield
-        return
-    try:
-        handles = _openblas_handles()
-        before = [getter() for _, getter in handles]
-        for setter, _ in handles:
-            setter(1)
-    except Exception:  # pragma: no cover - an unusual BLAS build: leave it alone
-        handles, before = [], []
-    try:
+    """Run the block with one BLAS thread (threadpoolctl), restoring the count after."""
+    with threadpool_limits(limits=1, user_api="blas"):
         yield
-    finally:
-        for (setter, _), count in zip(handles, before, strict=True):
-            setter(max(1, int(count)))
