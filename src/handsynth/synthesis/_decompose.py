@@ -726,7 +726,11 @@ def solve_staged(
 
     topology = getattr(problem, "topology", None)
     task = getattr(problem, "task", None)
-    stage = decomposition(topology, task.n_conditions) if topology and task else None
+    stage = (
+        decomposition(topology, task.n_conditions)
+        if topology is not None and task is not None
+        else None
+    )
     if stage is None or not stage.is_split:
         with single_threaded_blas():
             return _solve(

@@ -260,28 +260,21 @@ def solve(
     """
     name = resolve_method(method)
     if method in ("default", STAGED_METHOD):
-        from handsynth.synthesis._decompose import has_decomposition, solve_staged
+        # the staged solver is the plain multi-start when the tree has no tight part
+        from handsynth.synthesis._decompose import solve_staged
 
-        topology = getattr(problem, "topology", None)
-        task = getattr(problem, "task", None)
-        if (
-            topology is not None
-            and task is not None
-            and has_decomposition(topology, task.n_conditions)
-        ):
-            return solve_staged(
-                problem,
-                n_solutions=n_solutions,
-                time_limit=time_limit,
-                seed=seed,
-                callback=callback,
-                known=known,
-                first_start=first_start,
-                progress=progress,
-                max_starts=max_starts,
-                dedup_tolerance=dedup_tolerance,
-            )
-        name = DEFAULT_METHOD
+        return solve_staged(
+            problem,
+            n_solutions=n_solutions,
+            time_limit=time_limit,
+            seed=seed,
+            callback=callback,
+            known=known,
+            first_start=first_start,
+            progress=progress,
+            max_starts=max_starts,
+            dedup_tolerance=dedup_tolerance,
+        )
     with single_threaded_blas():
         return _solve(
             problem,
