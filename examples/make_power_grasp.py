@@ -81,10 +81,10 @@ topology 2R-(4R,2R) (a 2R wrist, a palm, a 4R finger and a 2R thumb) performs it
 exactly, so it has a real solution. The palm and the proximal phalanx are contacts on
 inner links (link = "edge<E>_link<K>"): solved on 2R*-(2R*-(2R),2R).
 Pose 1: the open hand. Pose 2: half way. Pose 3: the grasp."""
-PALM_HEADER = """A power grasp with two contacts on the palm: two points of the palm's underside, 3 cm
-apart along the cylinder, the proximal phalanx of a finger, the finger's tip and the
-thumb's tip close on a cylinder of radius 2 cm. 5 contacts on 4 links, 3 poses: m = 3.
-Metres.
+PALM_HEADER = """A power grasp with two contacts on the palm: two points of the palm's
+underside, 3 cm apart along the cylinder, the proximal phalanx of a finger, the finger's
+tip and the thumb's tip close on a cylinder of radius 2 cm. 5 contacts on 4 links,
+3 poses: m = 3. Metres.
 
 Made by: python examples/make_power_grasp.py (the script says how, in full). A hand of
 topology 2R-(4R,2R) performs it exactly, so it has a real solution. Both palm contacts
