@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from handsynth.cli import main
+from handsynth.errors import InputError
 from handsynth.kinematics import matrix_from_quaternion
 from handsynth.pipeline import EXAMPLES, design_pipeline, example_path, load_example
 from handsynth.synthesis import (
@@ -282,6 +283,14 @@ def test_bad_arguments_fail_before_any_file(tmp_path, capsys, args, words):
     err = capsys.readouterr().err
     assert status == 2, err
     assert words in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_an_unknown_family_method_fails_before_any_file(tmp_path):
+    # the Python API checks it with the other arguments (the CLI's choices never reach it)
+    out = tmp_path / "o"
+    with pytest.raises(InputError, match="family method 'bogus'"):
+        design_pipeline(None, output_dir=out, family_method="bogus", progress=False)
     assert not out.exists()
 
 

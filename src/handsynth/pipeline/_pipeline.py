@@ -34,6 +34,7 @@ from handsynth.synthesis import (
     Solver,
     SynthesisReport,
     Task,
+    check_family_method,
     inner_contact_count,
     load_task,
     representatives,
@@ -145,6 +146,7 @@ def design_pipeline(
     out = Path(output_dir)
     check_arguments(task, named, requirement, rank_by, n_solutions, time_limit, method, out)
     check_max_topologies(max_topologies)
+    check_family_method(family_method)
     check_seed(seed)
     settings = {"seed": seed, "method": method, "n_solutions": n_solutions}
     rerun = _rerun(out, task, named, design_requirements, settings, time_limit, resume, overwrite)
