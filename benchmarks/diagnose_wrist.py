@@ -44,11 +44,15 @@ from handsynth.kinematics import (
     HandKinematics,
     cross,
     dq_conjugate,
+    dq_identity,
     dq_multiply,
+    dq_revolute,
     dq_sign_align,
     dq_to_rotation_translation,
     matrix_from_quaternion,
+    normalize_line,
     plucker_line,
+    quaternion_from_axis_angle,
     wrap_angle,
 )
 from handsynth.synthesis import (
@@ -92,27 +96,20 @@ class PalmMotion:
 
 
 def _rodrigues(s: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Rotations (k, 3, 3) by ``theta`` (k,) about the unit direction ``s`` (3,)."""
-    k = np.array([[0.0, -s[2], s[1]], [s[2], 0.0, -s[0]], [-s[1], s[0], 0.0]])
-    c, sn = np.cos(theta)[:, None, None], np.sin(theta)[:, None, None]
-    return np.eye(3) + sn * k + (1.0 - c) * (k @ k)
+    """Rotation matrices (k, 3, 3) by ``theta`` (k,) about the direction ``s`` (3,)."""
+    theta = np.asarray(theta, dtype=float)
+    axis = np.broadcast_to(s, (*theta.shape, 3))
+    return matrix_from_quaternion(quaternion_from_axis_angle(axis, theta))
 
 
 def palm_motion(axes: np.ndarray, values: np.ndarray) -> PalmMotion:
-    """The product of exponentials of a serial chain of revolute joints (root side
-    first): axes (n, 6) at the reference pose, values (n, m) -> its displacement at
-    every pose (a rotation about each line, the first joint's applied last)."""
-    m = values.shape[1]
-    rot = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
-    trans = np.zeros((m, 3))
-    for line, theta in zip(axes[::-1], values[::-1], strict=True):
-        s = line[:3] / np.linalg.norm(line[:3])
-        c = cross(s, line[3:] / np.linalg.norm(line[:3]))
-        r = _rodrigues(s, theta)
-        # x -> r (x - c) + c applied after the joints nearer the fingertip
-        trans = np.einsum("kij,kj->ki", r, trans) + c - r @ c
-        rot = r @ rot
-    return PalmMotion(rot, trans)
+    """The wrist's displacement at every pose, from its joints' axes (n, 6) at the
+    reference pose and values (n, m): the product of exponentials, root side first."""
+    d = dq_identity((values.shape[1],))
+    for line, theta in zip(axes, values, strict=True):
+        d = dq_multiply(d, dq_revolute(normalize_line(line)[None], theta))
+    q, t = dq_to_rotation_translation(d)
+    return PalmMotion(matrix_from_quaternion(q), t)
 
 
 class PalmFit:
@@ -269,7 +266,7 @@ def _abduction_flexion_finger(
     # the fingertip's point of pose 1 carried to each pose in the palm's frame, the
     # abduction undone: a planar path about lines along v
     moved = np.einsum("kji,kj->ki", rot_w, positions - trans_w)  # W_k^-1 p_k
-    rot_back = _about(su, -c)
+    rot_back = _rodrigues(su, -c)
     flat = np.einsum("kij,kj->ki", rot_back, moved - o) + o  # H_k(p1)
     e1 = su
     e2 = cross(v, e1)
@@ -308,12 +305,6 @@ def _abduction_flexion_finger(
     values = np.stack([wrap_angle(c), t1, t2, t3])
     values[:, 0] = 0.0
     return axes, values
-
-
-def _about(s: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    k = np.array([[0.0, -s[2], s[1]], [s[2], 0.0, -s[0]], [-s[1], s[0], 0.0]])
-    c, sn = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
-    return np.eye(3) + sn * k + (1.0 - c) * (k @ k)
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
