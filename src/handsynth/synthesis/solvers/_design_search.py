@@ -47,14 +47,15 @@ from typing import Any
 
 import numpy as np
 
-from handsynth.synthesis.equations import verify
+from handsynth.synthesis.equations import DesignProblem, StructuredProblem, structure_of, verify
 from handsynth.synthesis.quality import DistinctDesigns, QualityEvaluator, SolutionQuality
 from handsynth.synthesis.solvers._candidates import VERIFY_TOLERANCE
 from handsynth.synthesis.solvers._family import optimize_family
-from handsynth.synthesis.solvers._family_parts import family_by_parts
+from handsynth.synthesis.solvers._family_parts import PartsResult, family_by_parts
 from handsynth.synthesis.solvers._methods import SolverMethod, solve_plain
 from handsynth.synthesis.solvers._plan import PLAIN_SHARE, SolvePlan, plan_solve
 from handsynth.synthesis.solvers._solution import ProgressCallback, Rejection, Solution, SolveResult
+from handsynth.synthesis.solvers._structured_parts import STRUCTURE_TOLERANCE, structured_by_parts
 from handsynth.task import DesignRequirements
 
 __all__ = [
@@ -229,6 +230,8 @@ class _Search:
         on_progress: ProgressCallback | None,
     ) -> None:
         deadline = self.started + time_limit
+        if self._structured_parts(n_solutions, time_limit, callback):
+            return
         if self.plan.ranged_first:
             self.notes.append(
                 "joint ranges: solved with every limited joint value written as "
@@ -283,6 +286,8 @@ class _Search:
         callback: Callable[[Solution], object] | None,
     ) -> None:
         deadline = self.started + time_limit
+        if self._structured_parts(n_solutions, time_limit, callback):
+            return
         continued = self.plan.continued
         if continued and self.solve is solve_plain and self._by_parts(
             n_solutions, time_limit, callback
@@ -369,6 +374,57 @@ class _Search:
             joint_size=self.evaluate.joint_size(self.requirements),
             first_start=self.next_start,
         )
+        return self._take_parts(found, callback, n_solutions)
+
+    def _structured_parts(
+        self,
+        n_solutions: int,
+        time_limit: float,
+        callback: Callable[[Solution], object] | None,
+    ) -> bool:
+        """A structured hand of independent fingers (or one structured chain) fitted
+        finger by finger, each with its own structure
+        (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`), in
+        :data:`PARTS_SHARE` of the time; True when it gave the designs wanted. Run only
+        with the package's own solver on a problem of frame (or point) fingertips."""
+        problem = self.problem
+        if not (
+            self.solve is solve_plain
+            and isinstance(problem, StructuredProblem)
+            and type(problem.base) is DesignProblem
+        ):
+            return False
+        found = structured_by_parts(
+            problem,
+            self.requirements,
+            self.plan.limits,
+            n_designs=n_solutions,
+            time_limit=PARTS_SHARE * time_limit,
+            seed=self.seed,
+            joint_size=self.evaluate.joint_size(self.requirements),
+            first_start=self.next_start,
+        )
+        if found is not None and not found.designs:
+            self.notes.append(
+                "axis structure: the fingers fitted one by one with their own structure "
+                f"gave no design in {PARTS_SHARE:.0%} of the time; the whole hand is "
+                "solved in the time left"
+            )
+        elif found is not None:
+            self.notes.append(
+                "axis structure: solved finger by finger, each finger's structured "
+                "equations by least squares from starts that fit its rotations first"
+            )
+        return self._take_parts(found, callback, n_solutions)
+
+    def _take_parts(
+        self,
+        found: PartsResult | None,
+        callback: Callable[[Solution], object] | None,
+        n_solutions: int,
+    ) -> bool:
+        """The whole hand's designs of a finger-by-finger search verified, judged and
+        kept; True when they are the designs wanted."""
         if found is None:
             return False
         self.next_start += found.n_fits
@@ -379,9 +435,12 @@ class _Search:
         distinct = DistinctDesigns(revolute, canonical=problem.canonical)
         for known in self.known:  # a resumed design's solutions are not found again
             distinct.add(getattr(known, "variables", known))
+        violation = structure_of(problem)
         for variables in found.designs:
             residual = float(verify(problem.topology, problem.task, variables))
             if residual >= VERIFY_TOLERANCE or not distinct.add(variables):
+                continue
+            if violation is not None and violation(variables) > STRUCTURE_TOLERANCE:
                 continue
             self.n_exact += 1
             solution = Solution(variables, residual, elapsed=time.monotonic() - self.started)
