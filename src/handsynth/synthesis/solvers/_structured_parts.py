@@ -76,6 +76,7 @@ from handsynth.synthesis.solvers._starts import start_generator
 from handsynth.task import AxisStructure, DesignRequirements
 
 __all__ = [
+    "COMPACT_WEIGHT",
     "ROTATION_STARTS",
     "STRUCTURE_TOLERANCE",
     "finger_structure",
@@ -89,6 +90,9 @@ __all__ = [
 STRUCTURE_TOLERANCE = 1e-9
 #: Most random starts of the rotation fit of one start (it stops at the first exact one).
 ROTATION_STARTS = 4
+#: Weight of the link rows of the compact fit of an exact structured finger
+#: (:func:`structured_fit`).
+COMPACT_WEIGHT = 0.01
 #: Largest rotation residual (matrix entries) a rotation fit may end with and still be
 #: taken as exact; a fit that does not reach it still gives the start (the best one).
 ROTATION_EXACT = 1e-9
@@ -267,6 +271,37 @@ def _split(
     return np.clip(values, lo[:, None], hi[:, None])
 
 
+def _signed(
+    chain: _Chain,
+    directions: np.ndarray,
+    phi: np.ndarray,
+    limits: dict[int, tuple[float, float]],
+) -> tuple[np.ndarray, np.ndarray]:
+    """The class directions turned (and their runs' angles with them) so that the run
+    angles leave the runs' summed ranges least: a direction and its opposite are one
+    axis, but a range about pose 1 is on one side."""
+    directions, phi = directions.copy(), phi.copy()
+    for c in range(len(chain.classes)):
+        runs = np.flatnonzero(chain.run_class == c)
+        cost = []
+        for sign in (1.0, -1.0):
+            total = 0.0
+            for r in runs:
+                run = chain.runs[r]
+                lo = sum(limits.get(j, (-np.inf, np.inf))[0] for j in run)
+                hi = sum(limits.get(j, (-np.inf, np.inf))[1] for j in run)
+                if not np.isfinite(lo + hi):
+                    continue
+                angle = sign * phi[:, r]
+                angle = angle + 2.0 * np.pi * np.round((0.5 * (lo + hi) - angle) / (2 * np.pi))
+                total += float(np.sum(np.maximum(lo - angle, 0.0) + np.maximum(angle - hi, 0.0)))
+            cost.append(total)
+        if cost[1] < cost[0]:
+            directions[c] = -directions[c]
+            phi[:, runs] = -phi[:, runs]
+    return directions, phi
+
+
 def _place_axes(
     problem: StructuredProblem, directions: np.ndarray, values: np.ndarray
 ) -> np.ndarray:
@@ -317,6 +352,7 @@ def rotation_start(
     directions0 = v.axes[chain.classes, :3]
     class_d, phi, _ = _fit_rotations(chain, _relative_rotations(problem), directions0, rng)
     n, m = problem.n_joints, problem.n_poses
+    class_d, phi = _signed(chain, class_d, phi, limits)
     directions = np.zeros((n, 3))
     values = np.zeros((n, m))
     for r, run in enumerate(chain.runs):
@@ -336,11 +372,25 @@ def structured_fit(
     compact: bool = False,
 ) -> BoundedFit:
     """One fit of a structured finger (or any structured chain) from its rotation-first
-    start (:func:`rotation_start`): bounded by the joint ranges ``limits`` (joint index ->
-    range about pose 1), drawn to short links first when ``compact``."""
+    start (:func:`rotation_start`), bounded by the joint ranges ``limits`` (joint index ->
+    range about pose 1). With ``compact`` an exact end is then drawn to short links
+    (:func:`~handsynth.synthesis.solvers._bounded.compact_fit` with the weight
+    :data:`COMPACT_WEIGHT` from there: the family's free positions move, the equations
+    stay met); the compact end is returned when it is exact, else the plain one.
+
+    Measured on the Allegro-like structured task's fingers: compact fits from the
+    rotation-first start (the weights of the hand without structure, 0.3 to 0.03) all
+    stopped at residuals near 1e-3, while plain fits ended exact from most starts and the
+    weight 0.01 from their ends kept them exact and shorter."""
     with single_threaded_blas():
         x0 = rotation_start(problem, limits, rng)
-    return (compact_fit if compact else bounded_fit)(problem, limits, x0)
+    fit = bounded_fit(problem, limits, x0)
+    if not compact or fit.residual > FIT_RESIDUAL:
+        return fit
+    short = compact_fit(problem, limits, fit.x, weights=(COMPACT_WEIGHT,))
+    if short.residual > FIT_RESIDUAL:
+        return BoundedFit(fit.x, fit.residual, fit.evaluations + short.evaluations)
+    return BoundedFit(short.x, short.residual, fit.evaluations + short.evaluations)
 
 
 # -- finger by finger ------------------------------------------------------------------------
