@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from handsynth.synthesis.equations import DesignProblem, StructuredProblem, structure_of, verify
+from handsynth.synthesis.equations import structure_of, verify
 from handsynth.synthesis.quality import DistinctDesigns, QualityEvaluator, SolutionQuality
 from handsynth.synthesis.solvers._candidates import VERIFY_TOLERANCE
 from handsynth.synthesis.solvers._family import optimize_family
@@ -55,7 +55,11 @@ from handsynth.synthesis.solvers._family_parts import PartsResult, family_by_par
 from handsynth.synthesis.solvers._methods import SolverMethod, solve_plain
 from handsynth.synthesis.solvers._plan import PLAIN_SHARE, SolvePlan, plan_solve
 from handsynth.synthesis.solvers._solution import ProgressCallback, Rejection, Solution, SolveResult
-from handsynth.synthesis.solvers._structured_parts import STRUCTURE_TOLERANCE, structured_by_parts
+from handsynth.synthesis.solvers._structured_parts import (
+    STRUCTURE_TOLERANCE,
+    by_structured_fingers,
+    structured_by_parts,
+)
 from handsynth.task import DesignRequirements
 
 __all__ = [
@@ -191,6 +195,7 @@ class _Search:
         self.solver_method = plan.method
         self.notes: list[str] = []
         self.fell_back = False
+        self.structured_fingers = False
 
     def _run_solver(self, n: int, seconds: float, *, ranged: bool = False) -> list[Solution]:
         problem, method = self.problem, self.method
@@ -374,6 +379,8 @@ class _Search:
             joint_size=self.evaluate.joint_size(self.requirements),
             first_start=self.next_start,
         )
+        if found is not None:
+            self.solver_method = "continuation"
         return self._take_parts(found, callback, n_solutions)
 
     def _structured_parts(
@@ -382,17 +389,13 @@ class _Search:
         time_limit: float,
         callback: Callable[[Solution], object] | None,
     ) -> bool:
-        """A structured hand of independent fingers (or one structured chain) fitted
+        """A structured hand of independent fingers fitted
         finger by finger, each with its own structure
         (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`), in
         :data:`PARTS_SHARE` of the time; True when it gave the designs wanted. Run only
         with the package's own solver on a problem of frame (or point) fingertips."""
         problem = self.problem
-        if not (
-            self.solve is solve_plain
-            and isinstance(problem, StructuredProblem)
-            and type(problem.base) is DesignProblem
-        ):
+        if self.solve is not solve_plain or not by_structured_fingers(problem):
             return False
         found = structured_by_parts(
             problem,
@@ -410,7 +413,9 @@ class _Search:
                 f"gave no design in {PARTS_SHARE:.0%} of the time; the whole hand is "
                 "solved in the time left"
             )
-        elif found is not None:
+        if found is not None:
+            self.structured_fingers = True
+        if found is not None and found.designs:
             self.notes.append(
                 "axis structure: solved finger by finger, each finger's structured "
                 "equations by least squares from starts that fit its rotations first"
@@ -428,7 +433,6 @@ class _Search:
         if found is None:
             return False
         self.next_start += found.n_fits
-        self.solver_method = "continuation"
         self.n_starts += found.n_fits
         problem = self.problem
         revolute = np.array([t == "R" for t in "".join(problem.topology.joints)], dtype=bool)
@@ -438,6 +442,7 @@ class _Search:
         violation = structure_of(problem)
         for variables in found.designs:
             residual = float(verify(problem.topology, problem.task, variables))
+            self.best_residual = min(self.best_residual, residual)
             if residual >= VERIFY_TOLERANCE or not distinct.add(variables):
                 continue
             if violation is not None and violation(variables) > STRUCTURE_TOLERANCE:
@@ -492,7 +497,9 @@ class _Search:
             method=self.solver_method,
             best_fit=self.best_fit,
             notes=self.notes,
-            choices=self.plan.record(plain_fallback=self.fell_back),
+            choices=self.plan.record(
+                plain_fallback=self.fell_back, structured_fingers=self.structured_fingers
+            ),
         )
 
 

@@ -62,7 +62,7 @@ from handsynth.synthesis.solvers._bounded import (
     compact_fit,
 )
 from handsynth.synthesis.solvers._candidates import VERIFY_TOLERANCE
-from handsynth.synthesis.solvers._continuation import _assemble
+from handsynth.synthesis.solvers._continuation import _assemble, independent_parts
 from handsynth.synthesis.solvers._family_parts import (
     FIT_RESIDUAL,
     RESERVE,
@@ -79,6 +79,7 @@ __all__ = [
     "COMPACT_WEIGHT",
     "ROTATION_STARTS",
     "STRUCTURE_TOLERANCE",
+    "by_structured_fingers",
     "finger_structure",
     "rotation_start",
     "structured_by_parts",
@@ -141,6 +142,26 @@ def finger_structure(
         direction=direction,
         finger=tuple(fingers),
     )
+
+
+def by_structured_fingers(problem: object) -> bool:
+    """Whether ``problem`` is a structured hand of two or more fingers that share no joint
+    (frame fingertips), each structure set within one finger: what
+    :func:`structured_by_parts` takes, and what a solve without requirements hands to it
+    first (one structured system of the whole hand stalled there: ``docs/performance.md``)."""
+    if not isinstance(problem, StructuredProblem) or type(problem.base) is not DesignProblem:
+        return False
+    topology = problem.base.topology
+    parts = independent_parts(topology)
+    if len(parts) < 2:
+        return False
+    kin = problem.base.kinematics
+    first = np.cumsum([0, *(len(types) for types in topology.joints)])
+    for part, edges in parts:
+        joints = np.concatenate([np.arange(first[k - 1], first[k]) for k in edges])
+        if finger_structure(problem.structure, kin, joints, HandKinematics(part)) is None:
+            return False
+    return True
 
 
 # -- the start: rotations first, then positions --------------------------------------------------
