@@ -45,13 +45,13 @@ from handsynth.synthesis.solvers._methods import (
     solve_plain,
 )
 from handsynth.synthesis.solvers._plan import plan_solve
-from handsynth.synthesis.solvers._structured_parts import by_structured_fingers
 from handsynth.synthesis.solvers._solution import (
     ProgressCallback,
     Solution,
     SolveOptions,
     SolveResult,
 )
+from handsynth.synthesis.solvers._structured_parts import by_structured_fingers
 from handsynth.task import DesignRequirements
 
 __all__ = [
@@ -126,9 +126,9 @@ def solve(
         anything runs.
     """
     plan = plan_solve(problem, method, requirements, family_method)
-    if plan.search == "none" and max_starts is None and dedup_tolerance == DEFAULT_TOLERANCE:
-        if method == "default" and by_structured_fingers(problem):
-            # searched without requirements: its fingers fitted one by one first
+    plain_settings = max_starts is None and dedup_tolerance == DEFAULT_TOLERANCE
+    if plan.search == "none" and plain_settings and method == "default":
+        if by_structured_fingers(problem):  # its fingers fitted one by one first
             plan = replace(plan, search="square", requirements=DesignRequirements())
     if plan.search == "none":
         result = solve_plain(

@@ -256,13 +256,23 @@ def _fit_rotations(
         d0 = directions if attempt == 0 else rng.normal(size=(n_c, 3))
         d0 = d0 / np.linalg.norm(d0, axis=1, keepdims=True)
         phi0 = rng.uniform(-1.0, 1.0, size=(k, n_r))
-        fit = least_squares(residual, np.concatenate([d0.ravel(), phi0.ravel()]), method="lm",
-                            xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=2000)
+        fit = least_squares(
+            residual,
+            np.concatenate([d0.ravel(), phi0.ravel()]),
+            method="lm",
+            xtol=1e-15,
+            ftol=1e-15,
+            gtol=1e-15,
+            max_nfev=2000,
+        )
         worst = float(np.max(np.abs(residual(fit.x))))
         if best is None or worst < best[2]:
             d = fit.x[: 3 * n_c].reshape(n_c, 3)
-            best = (d / np.linalg.norm(d, axis=1, keepdims=True),
-                    fit.x[3 * n_c :].reshape(k, n_r), worst)
+            best = (
+                d / np.linalg.norm(d, axis=1, keepdims=True),
+                fit.x[3 * n_c :].reshape(k, n_r),
+                worst,
+            )
         if worst < ROTATION_EXACT:
             break
     assert best is not None
@@ -380,9 +390,7 @@ def rotation_start(
         directions[list(run)] = class_d[chain.run_class[r]]
         values[list(run), 1:] = _split(run, phi[:, r], limits, rng)
     axes = _place_axes(problem, directions, values)
-    return problem.project(
-        problem.pack(DesignVariables(axes, values, v.rates, v.accelerations))
-    )
+    return problem.project(problem.pack(DesignVariables(axes, values, v.rates, v.accelerations)))
 
 
 def structured_fit(
@@ -482,9 +490,7 @@ def structured_by_parts(
     base: DesignProblem = problem.base
     parts = finger_parts(base, limits)
     structures = [
-        finger_structure(
-            problem.structure, base.kinematics, part.joints, part.problem.kinematics
-        )
+        finger_structure(problem.structure, base.kinematics, part.joints, part.problem.kinematics)
         for part in parts
     ]
     if any(s is None for s in structures):
