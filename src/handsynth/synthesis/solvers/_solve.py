@@ -127,9 +127,10 @@ def solve(
     """
     plan = plan_solve(problem, method, requirements, family_method)
     plain_settings = max_starts is None and dedup_tolerance == DEFAULT_TOLERANCE
-    if plan.search == "none" and plain_settings and method == "default":
-        if by_structured_fingers(problem):  # its fingers fitted one by one first
-            plan = replace(plan, search="square", requirements=DesignRequirements())
+    by_fingers = method == "default" and by_structured_fingers(problem)
+    if plan.search == "none" and plain_settings and by_fingers:
+        # a structured hand of independent fingers: its fingers fitted one by one first
+        plan = replace(plan, search="square", requirements=DesignRequirements())
     if plan.search == "none":
         result = solve_plain(
             problem,
