@@ -1,8 +1,8 @@
 """The solvers: :func:`solve` (the method table :data:`METHODS` and the plan
 :func:`plan_solve`), Levenberg-Marquardt, starts, candidates, multistart, GA, staged solving
 by decomposition, continuation and path tracking, bounded fits, ranged problems, family
-optimisation (whole or by parts), the search for designs meeting requirements, and the
-solution types.
+optimisation (whole or by parts), structured fingers fitted one by one, the search for
+designs meeting requirements, and the solution types.
 """
 
 from handsynth.synthesis.solvers._candidates import (
