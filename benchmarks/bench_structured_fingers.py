@@ -105,6 +105,7 @@ def run(way: str, seed: int, time_limit: float, size: bool, real) -> dict:
     )
     wall = time.monotonic() - started
     out = {
+        "status": report.status,
         "found": False,
         "time": time_limit,
         "residual": float(report.best_residual),
@@ -145,8 +146,10 @@ def main() -> None:
     resolved = task.design.structure.resolve(HandKinematics(parse_topology("0-(4,4,4,4)")))
     print(machine())
     print(f"time limit {args.time_limit:g} s a run, seeds {args.seeds}, size: {args.size}")
-    print(f"real hand: size {task.metadata['real_hand_size']:.4f} m, "
-          f"structure violation {resolved.violation(real.axes):.1e}")
+    print(
+        f"real hand: size {task.metadata['real_hand_size']:.4f} m, "
+        f"structure violation {resolved.violation(real.axes):.1e}"
+    )
     print(
         "| search | found | time to design (s) | best residual | structure violation "
         "| size / real hand | abduction line to real (m) | flexion direction to real (sine) |"
@@ -154,7 +157,16 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     ways = ["by fingers"] if args.no_baseline else ["whole hand", "by fingers"]
     for way in ways:
-        runs = [run(way, s, args.time_limit, args.size, real) for s in args.seeds]
+        runs = []
+        for seed in args.seeds:
+            runs.append(run(way, seed, args.time_limit, args.size, real))
+            r = runs[-1]
+            print(
+                f"  ({way}, seed {seed}: {r['status']}, {r['time']:.1f} s, "
+                f"residual {r['residual']:.1e}, size / real {r['ratio']:.3f})",
+                file=sys.stderr,
+                flush=True,
+            )
         found = [r for r in runs if r["found"]]
 
         def median(key: str, runs: list[dict] = found) -> str:
