@@ -26,11 +26,12 @@ abduction-flexion finger: parallel joints generate every planar motion wherever 
 axes sit) are where the random split and the compact fit put them: different fits give
 different members of the family, judged on the finger's requirements.
 
-:func:`structured_by_parts` runs the fits finger by finger in each finger's share of the
-time (as :func:`~handsynth.synthesis.solvers._family_parts.family_by_parts` does for hands
-without a structure): a finger's end counts when it verifies through forward kinematics
-(1e-9) and meets its structure to :data:`STRUCTURE_TOLERANCE`; the ``i``-th designs of the
-fingers make the ``i``-th design of the hand, which the caller verifies and judges whole.
+:func:`structured_by_parts` runs the fits finger by finger (as
+:func:`~handsynth.synthesis.solvers._family_parts.family_by_parts` does for hands without a
+structure; every finger's first design before any finger's better ones): a finger's end
+counts when it verifies through forward kinematics (1e-9) and meets its structure to
+:data:`STRUCTURE_TOLERANCE`; the ``i``-th designs of the fingers make the ``i``-th design
+of the hand, which the caller verifies and judges whole.
 """
 
 from __future__ import annotations
@@ -393,6 +394,25 @@ def rotation_start(
     return problem.project(problem.pack(DesignVariables(axes, values, v.rates, v.accelerations)))
 
 
+def _fit_ends(
+    problem: StructuredProblem,
+    limits: dict[int, tuple[float, float]],
+    rng: np.random.Generator,
+    compact: bool,
+) -> tuple[BoundedFit, list[BoundedFit]]:
+    """The plain fit from the rotation-first start, and the exact ends to judge: the
+    compact end first (with ``compact``), then the plain one."""
+    with single_threaded_blas():
+        x0 = rotation_start(problem, limits, rng)
+    fit = bounded_fit(problem, limits, x0)
+    if fit.residual > FIT_RESIDUAL:
+        return fit, []
+    if not compact:
+        return fit, [fit]
+    short = compact_fit(problem, limits, fit.x, weights=(COMPACT_WEIGHT,))
+    return fit, ([short, fit] if short.residual <= FIT_RESIDUAL else [fit])
+
+
 def structured_fit(
     problem: StructuredProblem,
     limits: dict[int, tuple[float, float]],
@@ -411,15 +431,8 @@ def structured_fit(
     rotation-first start (the weights of the hand without structure, 0.3 to 0.03) all
     stopped at residuals near 1e-3, while plain fits ended exact from most starts and the
     weight 0.01 from their ends kept them exact and shorter."""
-    with single_threaded_blas():
-        x0 = rotation_start(problem, limits, rng)
-    fit = bounded_fit(problem, limits, x0)
-    if not compact or fit.residual > FIT_RESIDUAL:
-        return fit
-    short = compact_fit(problem, limits, fit.x, weights=(COMPACT_WEIGHT,))
-    if short.residual > FIT_RESIDUAL:
-        return BoundedFit(fit.x, fit.residual, fit.evaluations + short.evaluations)
-    return BoundedFit(short.x, short.residual, fit.evaluations + short.evaluations)
+    fit, ends = _fit_ends(problem, limits, rng, compact)
+    return ends[0] if ends else fit
 
 
 # -- finger by finger ------------------------------------------------------------------------
@@ -455,20 +468,21 @@ def structured_designs(
             break
         rng = start_generator(seed, first_start + fits)
         fits += 1
-        fit = structured_fit(problem, limits, rng, compact=compact)
-        if fit.residual > FIT_RESIDUAL:
-            continue
-        variables = problem.unpack(fit.x)
-        if verify(problem.topology, problem.task, variables) >= VERIFY_TOLERANCE:
-            continue
-        if problem.structure_violation(variables) > STRUCTURE_TOLERANCE:
-            continue
-        if requirements is None:
-            designs.append((0.0, variables))
-            continue
-        quality = evaluate(variables, requirements, singular_values=False)
-        if quality.meets_requirements:
-            designs.append((requirements.objective(quality), variables))
+        for end in _fit_ends(problem, limits, rng, compact)[1]:
+            # the compact end first; the plain one when the compact one fails (drawn
+            # short, its joints may sit closer than the joint size allows)
+            variables = problem.unpack(end.x)
+            if verify(problem.topology, problem.task, variables) >= VERIFY_TOLERANCE:
+                continue
+            if problem.structure_violation(variables) > STRUCTURE_TOLERANCE:
+                continue
+            if requirements is None:
+                designs.append((0.0, variables))
+                break
+            quality = evaluate(variables, requirements, singular_values=False)
+            if quality.meets_requirements:
+                designs.append((requirements.objective(quality), variables))
+                break
     designs.sort(key=lambda d: d[0])
     return designs, fits
 
@@ -486,7 +500,16 @@ def structured_by_parts(
 ) -> PartsResult | None:
     """Designs of a structured hand made of its fingers' structured designs (module
     docstring); None when a structure set ties two fingers together. Finger ``k``'s fits
-    use seed ``seed + k``, numbered from ``first_start``."""
+    use seed ``seed + k``, numbered from ``first_start``.
+
+    Every finger first gets the designs wanted (its first one when the requirements
+    minimize something), each in its share of the time; a finger without one by then goes
+    on, leaving each finger after it
+    :data:`~handsynth.synthesis.solvers._family_parts.RESERVE` of its share. With an
+    objective the time left is then shared out among the fingers, each fitting on and
+    keeping its best designs. (Measured: with the whole time shared out at once, a thumb
+    whose fits end exact 1 time in 10 had 14 fits under load and none exact in 1 run of 3.)
+    """
     base: DesignProblem = problem.base
     parts = finger_parts(base, limits)
     structures = [
@@ -495,34 +518,59 @@ def structured_by_parts(
     ]
     if any(s is None for s in structures):
         return None
+    fingers = [
+        StructuredProblem(part.problem, structure)
+        for part, structure in zip(parts, structures, strict=True)
+        if structure is not None
+    ]
+    wanted = [
+        finger_requirements(requirements, part, joint_size) if requirements is not None else None
+        for part in parts
+    ]
+    minimize = requirements is not None and bool(requirements.minimize)
     started = time.monotonic()
     per_part: list[list[tuple[float, DesignVariables]]] = []
+    spent: list[int] = []
     n_fits = 0
-    for k, (part, structure) in enumerate(zip(parts, structures, strict=True)):
-        assert structure is not None
+    # every finger's first design (without an objective: the designs wanted) ...
+    for k, part in enumerate(parts):
         left = time_limit - (time.monotonic() - started)
         if left <= 0:
             return PartsResult([], n_fits)
         share = left / (len(parts) - k)
-        wanted = (
-            finger_requirements(requirements, part, joint_size)
-            if requirements is not None
-            else None
-        )
         designs, fits = structured_designs(
-            StructuredProblem(part.problem, structure),
+            fingers[k],
             part.limits,
-            wanted,
-            seconds=share,
+            wanted[k],
+            seconds=0.0 if minimize else share,
             most=left - RESERVE * share * (len(parts) - k - 1),
             seed=seed + k,
             n_designs=n_designs,
             first_start=first_start,
         )
         n_fits += fits
+        spent.append(fits)
         if not designs:
             return PartsResult([], n_fits)
         per_part.append(designs)
+    # ... then, with an objective, the time left shared out to better each finger's best
+    for k, part in enumerate(parts if minimize else ()):
+        left = time_limit - (time.monotonic() - started)
+        if left <= 0:
+            break
+        share = left / (len(parts) - k)
+        more, fits = structured_designs(
+            fingers[k],
+            part.limits,
+            wanted[k],
+            seconds=share,
+            most=share,
+            seed=seed + k,
+            n_designs=n_designs,
+            first_start=first_start + spent[k],
+        )
+        n_fits += fits
+        per_part[k] = sorted(per_part[k] + more, key=lambda d: d[0])
     count = min(n_designs, max(len(d) for d in per_part))
     pieces = [(part.problem, part.joints) for part in parts]
     return PartsResult(
