@@ -34,6 +34,13 @@
   falls back to its exact start) and judged; the best ``n_solutions`` that meet every
   requirement are reported, in order of their objective.
 
+- **Structured hands of independent fingers** (an axis structure whose every set lies
+  within one finger of a palm without a wrist): either search first fits the fingers one
+  by one, each with its own structure, in :data:`PARTS_SHARE` of the time
+  (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`); each
+  assembled hand is verified, checked against the whole structure (1e-9) and judged; the
+  rest of the time goes to the search above when that gives too few designs.
+
 When no design meets the requirements, the one that fails them least (the sum of its
 squared failures relative to each bound) is kept as a labelled best effort.
 """

@@ -97,7 +97,11 @@ def solve(
     method : str or SolverMethod
         ``"default"``, ``"multistart"``, ``"staged"``, ``"ga-lm"``, ``"continuation"``
         or any other name of :data:`~handsynth.synthesis.solvers._methods.METHODS`; or a
-        :class:`~handsynth.synthesis.solvers._methods.SolverMethod` of one's own.
+        :class:`~handsynth.synthesis.solvers._methods.SolverMethod` of one's own. With
+        ``"default"``, a structured hand whose fingers share no joint (and whose structure
+        sets each lie within one finger) is fitted finger by finger first, as a search
+        without requirements
+        (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`).
     requirements : DesignRequirements, optional
         Design requirements to meet or minimize: with any, the solver's exact designs are
         judged against them and searched for (:func:`~handsynth.synthesis.search_designs`);
