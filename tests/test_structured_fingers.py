@@ -8,6 +8,7 @@ clock 1 ms), so no time limit depends on the machine."""
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -134,6 +135,10 @@ def test_a_structured_hand_of_fingers_is_solved_above_its_structured_m(ticking_c
 
 
 def _real_hand():
+    """The real hand's structured task and its design (the model is read by mujoco, an
+    optional extra: skipped without it, except in CI)."""
+    if not os.environ.get("CI"):
+        pytest.importorskip("mujoco")
     spec = importlib.util.spec_from_file_location(
         "make_real_hands", EXAMPLES / "make_real_hands.py"
     )
