@@ -396,11 +396,11 @@ class _Search:
         time_limit: float,
         callback: Callable[[Solution], object] | None,
     ) -> bool:
-        """A structured hand of independent fingers fitted
-        finger by finger, each with its own structure
+        """A structured hand of independent fingers fitted finger by finger, each with
+        its own structure
         (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`), in
         :data:`PARTS_SHARE` of the time; True when it gave the designs wanted. Run only
-        with the package's own solver on a problem of frame (or point) fingertips."""
+        with the package's own solver, on frame fingertips."""
         problem = self.problem
         if self.solve is not solve_plain or not by_structured_fingers(problem):
             return False
