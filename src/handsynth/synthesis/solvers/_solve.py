@@ -51,6 +51,7 @@ from handsynth.synthesis.solvers._solution import (
     SolveOptions,
     SolveResult,
 )
+from handsynth.synthesis.solvers._structured_parts import by_structured_fingers
 from handsynth.task import DesignRequirements
 
 __all__ = [
@@ -96,7 +97,11 @@ def solve(
     method : str or SolverMethod
         ``"default"``, ``"multistart"``, ``"staged"``, ``"ga-lm"``, ``"continuation"``
         or any other name of :data:`~handsynth.synthesis.solvers._methods.METHODS`; or a
-        :class:`~handsynth.synthesis.solvers._methods.SolverMethod` of one's own.
+        :class:`~handsynth.synthesis.solvers._methods.SolverMethod` of one's own. With
+        ``"default"``, a structured hand whose fingers share no joint (and whose structure
+        sets each lie within one finger) is fitted finger by finger first, as a search
+        without requirements
+        (:func:`~handsynth.synthesis.solvers._structured_parts.structured_by_parts`).
     requirements : DesignRequirements, optional
         Design requirements to meet or minimize: with any, the solver's exact designs are
         judged against them and searched for (:func:`~handsynth.synthesis.search_designs`);
@@ -125,6 +130,11 @@ def solve(
         anything runs.
     """
     plan = plan_solve(problem, method, requirements, family_method)
+    plain_settings = max_starts is None and dedup_tolerance == DEFAULT_TOLERANCE
+    by_fingers = method == "default" and by_structured_fingers(problem)
+    if plan.search == "none" and plain_settings and by_fingers:
+        # a structured hand of independent fingers: its fingers fitted one by one first
+        plan = replace(plan, search="square", requirements=DesignRequirements())
     if plan.search == "none":
         result = solve_plain(
             problem,
