@@ -3,6 +3,10 @@ task (whole, partial, point and structured), their text, piece tasks, verificati
 forward kinematics, and the :class:`Problem` interface the solvers see.
 """
 
+from handsynth.synthesis.equations._batched import (
+    BatchedEquations,
+    batched_equations,
+)
 from handsynth.synthesis.equations._equations import (
     DesignProblem,
 )
@@ -39,6 +43,7 @@ from handsynth.synthesis.equations._verify import (
 )
 
 __all__ = [
+    "BatchedEquations",
     "DesignCounts",
     "DesignProblem",
     "DesignVariables",
@@ -46,6 +51,7 @@ __all__ = [
     "Problem",
     "StructuredProblem",
     "admission",
+    "batched_equations",
     "design_problem",
     "equations_text",
     "limits_of",

@@ -55,6 +55,7 @@ from dataclasses import dataclass
 from handsynth.errors import InputError
 from handsynth.synthesis.equations import DesignVariables, Problem, limits_of, structure_of, task_of
 from handsynth.synthesis.quality import DEFAULT_TOLERANCE
+from handsynth.synthesis.solvers._batched_multistart import solve_batched, supports_batched
 from handsynth.synthesis.solvers._continuation import solve_continuation, supports_continuation
 from handsynth.synthesis.solvers._decompose import has_decomposition
 from handsynth.synthesis.solvers._ga import solve_ga
@@ -133,6 +134,13 @@ def splits(problem: object) -> bool:
 METHODS: dict[str, SolverMethod] = {
     "multistart": SolverMethod(
         "multistart", solve_multistart, "Levenberg-Marquardt from random starts"
+    ),
+    "batched": SolverMethod(
+        "batched",
+        solve_batched,
+        "the multistart's Levenberg-Marquardt, many starts at a time as stacked arrays",
+        takes=supports_batched,
+        fallback="multistart",
     ),
     "staged": SolverMethod(
         "staged",

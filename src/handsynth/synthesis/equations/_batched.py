@@ -1,0 +1,130 @@
+"""The design equations of frame fingertips at poses only, for a stack of unknown vectors.
+
+:class:`BatchedEquations` evaluates :meth:`DesignProblem.residual` and
+:meth:`DesignProblem.jacobian` for ``B`` unknown vectors at once: ``X`` of shape
+``(B, n_unknowns)`` gives residuals ``(B, n_residuals)`` and Jacobians
+``(B, n_residuals, n_unknowns)``, row ``i`` of each equal (to rounding) to the single
+evaluation at ``X[i]``. The same formulas and index tables are used (the dual-quaternion
+algebra of :mod:`handsynth.kinematics` broadcasts over leading axes), so one call costs
+about what one single evaluation costs plus the arithmetic: the per-call overhead of
+small numpy operations, which dominates a single evaluation of equations this size, is
+paid once for the whole stack.
+
+It covers what the equations of a plain :class:`DesignProblem` hold when the task has no
+velocity or acceleration states (pose rows and Plücker constraints); :func:`batched_equations`
+gives None for any other problem (point fingertips, axis structures, joint ranges, wrapped
+problems, velocity states).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from handsynth.kinematics import dq_conjugate, dq_left_matrix, dq_multiply, joint_twists
+from handsynth.synthesis.equations._equations import DesignProblem
+
+__all__ = ["BatchedEquations", "batched_equations"]
+
+_CONJUGATION = dq_conjugate(np.ones(8))
+
+
+def batched_equations(problem: object) -> BatchedEquations | None:
+    """The stacked evaluation of ``problem``'s equations, or None where it has none.
+
+    Only a plain :class:`DesignProblem` (exactly that class) whose task has poses only
+    (no velocity or acceleration states) and at least two poses has one.
+    """
+    if type(problem) is not DesignProblem:
+        return None
+    if problem.n_velocity_states or problem.n_acceleration_states or problem.n_poses < 2:
+        return None
+    return BatchedEquations(problem)
+
+
+class BatchedEquations:
+    """Residuals and Jacobians of one :class:`DesignProblem` (poses only) for stacks of
+    unknown vectors (module docstring).
+
+    Parameters
+    ----------
+    problem : DesignProblem
+        A task with at least two poses and no velocity states (:func:`batched_equations`
+        checks).
+    """
+
+    def __init__(self, problem: DesignProblem) -> None:
+        self.problem = problem
+        self.n_unknowns = int(problem.n_unknowns)
+        self.n_residuals = int(problem.n_residuals)
+        p = problem
+        base = p._n_task_rows
+        self._n_task = int(base)
+        self._con_r0 = p._con_rows_r[:, 0] - base
+        self._con_r1 = p._con_rows_r[:, 1] - base
+        self._con_p = p._con_rows_p - base
+
+    def _unpack(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Axes (B, n, 6), twists (B, 1, n, 6) and values at poses 2..m (B, m-1, n)."""
+        p = self.problem
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2 or X.shape[1] != self.n_unknowns:
+            raise ValueError(f"X has shape {X.shape}, expected (B, {self.n_unknowns})")
+        ext = np.concatenate([X, np.zeros((X.shape[0], 1))], axis=1)
+        axes = ext[:, p._axis_cols]
+        twists = joint_twists(axes, p._prismatic)[:, None]
+        values = ext[:, p._value_cols].transpose(0, 2, 1)[:, 1:]
+        return axes, twists, values
+
+    def residual(self, X: np.ndarray) -> np.ndarray:
+        """Residuals (B, n_residuals) of the unknown vectors ``X`` (B, n_unknowns)."""
+        p = self.problem
+        axes, twists, values = self._unpack(X)
+        exps = p._branch_exponentials(twists, values)  # (B, K, b, L, 8)
+        disp = exps[..., 0, :]
+        for pos in range(1, exps.shape[-2]):
+            disp = dq_multiply(disp, exps[..., pos, :])
+        target = p._targets
+        sigma = np.where(np.sum(disp[..., :4] * target[..., :4], axis=-1) < 0, -1.0, 1.0)
+        res = (disp - sigma[..., None] * target) * p._w8  # (B, K, b, 8)
+        out = np.empty((axes.shape[0], self.n_residuals))
+        out[:, :self._n_task] = res.transpose(0, 2, 1, 3).reshape(axes.shape[0], -1)
+        out[:, self._n_task :] = self._constraints(axes)
+        return out
+
+    def _constraints(self, axes: np.ndarray) -> np.ndarray:
+        p = self.problem
+        out = np.empty((axes.shape[0], self.n_residuals - self._n_task))
+        s = axes[..., :3]
+        norm = np.sum(s * s, axis=-1) - 1.0
+        dot = np.sum(s * axes[..., 3:], axis=-1) / p.length_scale
+        out[:, self._con_r0] = norm[:, p._rj]
+        out[:, self._con_r1] = dot[:, p._rj]
+        out[:, self._con_p] = norm[:, p._pj]
+        return out
+
+    def jacobian(self, X: np.ndarray) -> np.ndarray:
+        """Jacobians (B, n_residuals, n_unknowns) at the unknown vectors ``X``."""
+        p = self.problem
+        axes, twists, values = self._unpack(X)
+        batch = axes.shape[0]
+        exps = p._branch_exponentials(twists, values)  # (B, K, b, L, 8)
+        d_exps = p._branch_derivatives({"twists": twists}, values)  # (B, K, b, L, 7, 8)
+        pre = p._prefix(exps)[..., :-1, :]
+        suf = p._suffix(exps)
+        # d(pre E suf) = pre dE suf = L(pre) R(suf) dE, with R(q) = C L(q*) C (C the
+        # conjugation signs), since a q = (q* a*)*: one 8 x 8 matrix per branch position
+        right = _CONJUGATION[:, None] * dq_left_matrix(dq_conjugate(suf)) * _CONJUGATION
+        product = dq_left_matrix(pre) @ right
+        d_disp = d_exps @ np.swapaxes(product, -1, -2)
+        jac = np.zeros((batch, self.n_residuals * p._width))
+        jac[:, p._pose_flat] = (d_disp * p._w8).reshape(batch, -1)
+        ell = p.length_scale
+        rj, pj = p._rj, p._pj
+        con_r = np.zeros((batch, len(rj), 2, 6))
+        con_r[:, :, 0, :3] = 2.0 * axes[:, rj, :3]
+        con_r[:, :, 1, :3] = axes[:, rj, 3:] / ell
+        con_r[:, :, 1, 3:] = axes[:, rj, :3] / ell
+        jac[:, p._con_flat_r] = con_r.reshape(batch, -1)
+        jac[:, p._con_flat_p] = (2.0 * axes[:, pj, :3]).reshape(batch, -1)
+        return jac.reshape(batch, self.n_residuals, p._width)[:, :, :-1]
+

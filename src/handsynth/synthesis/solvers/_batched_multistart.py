@@ -1,0 +1,93 @@
+"""Batched multistart: the multistart's random starts run many at a time as stacked arrays.
+
+The method ``"batched"`` draws start ``k`` exactly as the multistart does
+(``problem.random_start(start_generator(seed, k))``) and runs from it the multistart's
+Levenberg-Marquardt (:data:`~handsynth.synthesis.solvers._multistart.MULTISTART_OPTIONS`),
+but :data:`BATCH_SIZE` starts at a time, advanced together by
+:class:`~handsynth.synthesis.solvers._batched_lm.BatchedLevenbergMarquardt` on the stacked
+equations (:func:`~handsynth.synthesis.equations.batched_equations`). A start that ends
+leaves the batch at once and the next start takes its place, so the batch stays full. Each
+converged start goes through the same
+:class:`~handsynth.synthesis.solvers._candidates.CandidateSieve` as the multistart's
+(polished, verified through forward kinematics, deduplicated) and is reported as it comes.
+
+What start ``k`` converges to does not depend on the other starts (each row of the batch
+follows its own path), so the solutions are those of the multistart's starts; their order
+is the order in which the starts end, which depends only on the seed (and on where the time
+limit cuts the run). ``n_starts`` counts the starts begun, those still in the batch when the
+run ends included, so a resumed run (``first_start + n_starts``) begins with new starts.
+
+It takes a plain :class:`~handsynth.synthesis.DesignProblem` whose task has poses only;
+other problems run the multistart (the method's fallback).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from handsynth.synthesis.equations import DesignProblem, batched_equations
+from handsynth.synthesis.solvers._batched_lm import BatchedLevenbergMarquardt
+from handsynth.synthesis.solvers._candidates import CandidateSieve, SolutionLog
+from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
+from handsynth.synthesis.solvers._solution import Solution, SolveOptions, SolveResult, run_result
+from handsynth.synthesis.solvers._starts import start_generator
+
+__all__ = ["BATCH_SIZE", "solve_batched", "supports_batched"]
+
+BATCH_SIZE = 32
+"""Starts advanced together."""
+
+
+def supports_batched(problem: object) -> bool:
+    """Whether the method ``"batched"`` takes ``problem`` (it has stacked equations)."""
+    return batched_equations(problem) is not None
+
+
+def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
+    """The method ``"batched"`` (module docstring)."""
+    equations = batched_equations(problem)
+    if equations is None:
+        raise ValueError("the batched multistart takes a DesignProblem with poses only")
+    solver = BatchedLevenbergMarquardt(equations.residual, equations.jacobian, MULTISTART_OPTIONS)
+    log = SolutionLog(options)
+    sieve = CandidateSieve(problem, options.dedup_tolerance, options.known)
+    best_residual = float("inf")
+    best_point: tuple[float, int, np.ndarray] | None = None
+    next_start = options.first_start
+    n_ended = 0
+
+    def begun() -> int:
+        return next_start - options.first_start
+
+    while not log.done and log.elapsed <= options.time_limit:
+        room = BATCH_SIZE - solver.n_live
+        if options.max_starts is not None:
+            room = min(room, options.max_starts - begun())
+        if room > 0:
+            numbers = range(next_start, next_start + room)
+            starts = [problem.random_start(start_generator(options.seed, k)) for k in numbers]
+            solver.add(np.stack(starts), numbers)
+            next_start += room
+        ended = solver.iterate(log.deadline)
+        if not ended and solver.n_live == 0:
+            break
+        for start, result in sorted(ended, key=lambda item: item[0]):
+            n_ended += 1
+            best_residual = min(best_residual, result.max_residual)
+            if best_point is None or result.max_residual < best_point[0]:
+                best_point = (result.max_residual, int(start), result.x)
+            if result.converged and not log.done:
+                found = sieve.accept(result.x)
+                if found is not None:
+                    log.add(*found, int(start))
+        if ended:
+            best_residual = min(best_residual, sieve.best_residual)
+            log.progress(n_ended, best_residual)
+    out = run_result(log.solutions, best_residual, begun(), log.elapsed, options, "batched")
+    if log.solutions or best_point is None:
+        return out
+    variables, residual = sieve.best_fit(best_point[2])
+    fit = Solution(variables, residual, start=best_point[1], elapsed=log.elapsed)
+    return replace(out, best_fit=fit)
