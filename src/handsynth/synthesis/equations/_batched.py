@@ -20,12 +20,29 @@ from __future__ import annotations
 
 import numpy as np
 
-from handsynth.kinematics import dq_conjugate, dq_left_matrix, dq_multiply, joint_twists
+from handsynth.kinematics import dq_multiply, joint_twists, pure_dq
 from handsynth.synthesis.equations._equations import DesignProblem
 
 __all__ = ["BatchedEquations", "batched_equations"]
 
-_CONJUGATION = dq_conjugate(np.ones(8))
+
+def _product_tables() -> tuple[np.ndarray, np.ndarray]:
+    """Tables (8, 64) of the transposed left and right product matrices: for dual
+    quaternions ``a`` (..., 8), ``(a @ table).reshape(..., 8, 8)`` is ``L(a)^T`` (left)
+    or ``R(a)^T`` (right), where ``L(a) x = a x`` and ``R(a) x = x a``."""
+    basis = np.eye(8)
+    products = dq_multiply(basis[:, None, :], basis[None, :, :])  # [j, k] = e_j e_k
+    left_t = products.reshape(8, 64)  # L(a)^T [j, i] = sum_k a_k (e_k e_j)_i
+    right_t = products.transpose(1, 0, 2).reshape(8, 64)  # R(a)^T [j, i] = sum_k a_k (e_j e_k)_i
+    return left_t, right_t
+
+
+_LEFT_T, _RIGHT_T = _product_tables()
+
+
+def _transposed(q: np.ndarray, table: np.ndarray) -> np.ndarray:
+    """``L(q)^T`` or ``R(q)^T`` (..., 8, 8) of dual quaternions ``q`` (..., 8)."""
+    return (q @ table).reshape(*q.shape[:-1], 8, 8)
 
 
 def batched_equations(problem: object) -> BatchedEquations | None:
@@ -62,6 +79,7 @@ class BatchedEquations:
         self._con_r0 = p._con_rows_r[:, 0] - base
         self._con_r1 = p._con_rows_r[:, 1] - base
         self._con_p = p._con_rows_p - base
+        self._axis_to_pure = p._branch_axis_to_pure()  # (b, L, 6, 8)
 
     def _unpack(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Axes (B, n, 6), twists (B, 1, n, 6) and values at poses 2..m (B, m-1, n)."""
@@ -102,20 +120,37 @@ class BatchedEquations:
         out[:, self._con_p] = norm[:, p._pj]
         return out
 
+    def _exponential_derivatives(self, twists: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """(B, K, b, L, 7, 8) derivatives of the branch exponentials by the joint's value and
+        its 6 axis components (zero at pads), as ``DesignProblem._branch_derivatives``."""
+        p = self.problem
+        gather = p.kinematics._branch_gather
+        prismatic = p._prismatic
+        half = 0.5 * values  # (B, K, n)
+        sin, cos = np.sin(half), np.cos(half)
+        factor = np.where(prismatic, half, sin)
+        d_value = np.where(prismatic, 0.5, 0.5 * cos)[..., None] * pure_dq(twists)
+        d_value[..., 0] = np.where(prismatic, 0.0, -0.5 * sin)
+        d_value = gather(d_value, np.zeros(8))  # (B, K, b, L, 8)
+        factor = gather(factor[..., None], np.zeros(1))  # (B, K, b, L, 1)
+        out = np.empty((*d_value.shape[:-1], 7, 8))
+        out[..., 0, :] = d_value
+        out[..., 1:, :] = factor[..., None] * self._axis_to_pure
+        return out
+
     def jacobian(self, X: np.ndarray) -> np.ndarray:
         """Jacobians (B, n_residuals, n_unknowns) at the unknown vectors ``X``."""
         p = self.problem
         axes, twists, values = self._unpack(X)
         batch = axes.shape[0]
         exps = p._branch_exponentials(twists, values)  # (B, K, b, L, 8)
-        d_exps = p._branch_derivatives({"twists": twists}, values)  # (B, K, b, L, 7, 8)
+        # d(pre E suf) = pre dE suf = P dE with P = L(pre) R(suf): one 8 x 8 matrix per
+        # branch position, applied to the 7 derivatives of E (value, then axis)
         pre = p._prefix(exps)[..., :-1, :]
         suf = p._suffix(exps)
-        # d(pre E suf) = pre dE suf = L(pre) R(suf) dE, with R(q) = C L(q*) C (C the
-        # conjugation signs), since a q = (q* a*)*: one 8 x 8 matrix per branch position
-        right = _CONJUGATION[:, None] * dq_left_matrix(dq_conjugate(suf)) * _CONJUGATION
-        product = dq_left_matrix(pre) @ right
-        d_disp = d_exps @ np.swapaxes(product, -1, -2)
+        product_t = _transposed(suf, _RIGHT_T) @ _transposed(pre, _LEFT_T)  # P^T
+        d_exps = self._exponential_derivatives(twists, values)
+        d_disp = d_exps @ product_t  # (B, K, b, L, 7, 8)
         jac = np.zeros((batch, self.n_residuals * p._width))
         jac[:, p._pose_flat] = (d_disp * p._w8).reshape(batch, -1)
         ell = p.length_scale

@@ -79,6 +79,18 @@ def design_size(variables: Any) -> float:
     return max(float(np.max(np.abs(part), initial=0.0)) for part in _as_arrays(variables))
 
 
+def _largest(diff: np.ndarray) -> np.ndarray:
+    """Largest entry of every design's differences (N, n, c) -> (N,) (0 for none)."""
+    return np.max(diff.reshape(diff.shape[0], -1), axis=1, initial=0.0)
+
+
+def _stack(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
+    """Stored designs' arrays stacked (N, ...), with their sizes (N,)."""
+    stacked = tuple(np.stack([p[i] for p in parts]) for i in range(4))
+    sizes = np.array([max(float(np.max(np.abs(a), initial=0.0)) for a in p) for p in parts])
+    return (*stacked, sizes)
+
+
 class DistinctDesigns:
     """A growing set of pairwise different designs.
 
@@ -107,6 +119,7 @@ class DistinctDesigns:
         self.canonical = canonical if canonical is not None else (lambda v: v)
         self.tolerance = tolerance
         self.designs: list[Any] = []
+        self._stacked: tuple[np.ndarray, ...] | None = None
         for design in known:
             self.designs.append(self.canonical(design))
 
@@ -114,14 +127,32 @@ class DistinctDesigns:
         return len(self.designs)
 
     def find(self, variables: Any) -> int | None:
-        """Index of the stored design equal to ``variables``, or None."""
+        """Index of the stored design equal to ``variables``, or None.
+
+        The first stored design within the tolerance of :func:`design_distance`, computed
+        for all stored designs at once (the same differences, stacked).
+        """
         candidate = self.canonical(variables)
+        if not self.designs:
+            return None
+        if self._stacked is None or len(self._stacked[0]) != len(self.designs):
+            self._stacked = _stack([_as_arrays(d) for d in self.designs])
+        axes, values, rates, accelerations, sizes = self._stacked
+        a_axes, a_values, a_rates, a_acc = _as_arrays(candidate)
         size = design_size(candidate)
-        for index, stored in enumerate(self.designs):
-            scale = 1.0 + max(size, design_size(stored))
-            if design_distance(candidate, stored, self.revolute) <= self.tolerance * scale:
-                return index
-        return None
+        revolute = self.revolute
+        sign = np.where(np.sum(a_axes[:, :3] * axes[..., :3], axis=-1) < 0.0, -1.0, 1.0)
+        axis_diff = np.abs(a_axes - axes * sign[..., None])
+        axis_diff[:, ~revolute, 3:] = 0.0
+        value_diff = a_values - sign[..., None] * values
+        value_diff[:, revolute] = wrap_angle(value_diff[:, revolute])
+        worst = np.maximum(_largest(axis_diff), _largest(np.abs(value_diff)))
+        for x, y in ((a_rates, rates), (a_acc, accelerations)):
+            if x.size:
+                worst = np.maximum(worst, _largest(np.abs(x - sign[..., None] * y)))
+        scale = 1.0 + np.maximum(size, sizes)
+        same = np.flatnonzero(worst <= self.tolerance * scale)
+        return int(same[0]) if len(same) else None
 
     def add(self, variables: Any) -> bool:
         """Store ``variables`` when it is new; return True when it was."""

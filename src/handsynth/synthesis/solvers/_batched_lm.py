@@ -35,7 +35,7 @@ from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cho_solve
+from scipy.linalg.lapack import dpotrf, dpotrs
 
 from handsynth.synthesis.solvers._lm import LMOptions, LMResult
 
@@ -113,6 +113,33 @@ class _Runs:
                 for name in _ARRAYS
             ),
         )
+
+
+def _cholesky_factor(matrices: np.ndarray) -> np.ndarray:
+    """Factor symmetric positive definite matrices (B, n, n) in place, row by row with
+    LAPACK's ``potrf``: each becomes, read in Fortran order, its upper factor ``U``
+    (``M = U^T U``). Returns whether each factorisation succeeded (B,).
+
+    In place and without the copies of ``numpy.linalg.cholesky`` (which also raises for
+    the whole stack when one matrix fails): the normal matrices of a batch take
+    megabytes, and copying them cost as much as factoring them.
+    """
+    ok = np.ones(matrices.shape[0], dtype=bool)
+    for i in range(matrices.shape[0]):
+        factor, info = dpotrf(matrices[i].T, lower=0, clean=0, overwrite_a=1)
+        if not np.shares_memory(factor, matrices[i]):  # LAPACK worked on a copy
+            matrices[i] = factor.T
+        ok[i] = info == 0
+    return ok
+
+
+def _cholesky_solve(factors: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``M^-1 b`` for every row: factors (B, n, n) from :func:`_cholesky_factor`, ``b``
+    (B, n); LAPACK's ``potrs`` row by row."""
+    out = np.empty_like(rhs)
+    for i in range(rhs.shape[0]):
+        out[i] = dpotrs(factors[i].T, rhs[i], lower=0)[0]
+    return out
 
 
 def _normal_equations(jac: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -244,25 +271,16 @@ class BatchedLevenbergMarquardt:
         return out + self._retire(reasons)
 
     def _factor(self, runs: _Runs, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Lower Cholesky factors of the damped normal matrices of the rows ``active``
-        (failed ones' rows left out) and the rows whose factorisation failed."""
+        """Cholesky factors (:func:`_cholesky_factor`) of the damped normal matrices of the
+        rows ``active``, failed ones left out, and the rows whose factorisation failed."""
         ix = runs.rows(active)
         damped = runs.normal[ix].copy()
-        diag = np.arange(damped.shape[1])
-        damped[:, diag, diag] += runs.mu[ix, None] * runs.scale[ix]
-        try:
-            return np.linalg.cholesky(damped), np.zeros(0, dtype=int)
-        except np.linalg.LinAlgError:
-            pass
-        factors = np.zeros_like(damped)
-        failed = []
-        for i, row in enumerate(active):
-            try:
-                factors[i] = np.linalg.cholesky(damped[i])
-            except np.linalg.LinAlgError:
-                failed.append(row)
-        keep = ~np.isin(active, failed)
-        return factors[keep], np.array(failed, dtype=int)
+        n = damped.shape[1]
+        damped.reshape(len(active), n * n)[:, :: n + 1] += runs.mu[ix, None] * runs.scale[ix]
+        ok = _cholesky_factor(damped)
+        if ok.all():
+            return damped, np.zeros(0, dtype=int)
+        return damped[ok], active[~ok]
 
     def _step(
         self, runs: _Runs, rows: np.ndarray, factors: np.ndarray, reasons: np.ndarray
@@ -271,7 +289,7 @@ class BatchedLevenbergMarquardt:
         opts = self.options
         ix = runs.rows(rows)
         x, r, jac, grad = runs.x[ix], runs.r[ix], runs.jac[ix], runs.grad[ix]
-        step = -cho_solve((factors, True), grad[..., None], check_finite=False)[..., 0]
+        step = -_cholesky_solve(factors, grad)
         move = step
         if opts.geodesic_acceleration:
             move = step + self._acceleration(x, r, jac, step, factors)
@@ -340,8 +358,7 @@ class BatchedLevenbergMarquardt:
         finite = np.all(np.isfinite(second), axis=1)
         second[~finite] = 0.0
         rhs = np.einsum("brn,br->bn", jac, second)
-        acceleration = -0.5 * cho_solve((factors, True), rhs[..., None], check_finite=False)
-        acceleration = acceleration[..., 0]
+        acceleration = -0.5 * _cholesky_solve(factors, rhs)
         small = np.linalg.norm(acceleration, axis=1) <= opts.geodesic_ratio * np.linalg.norm(
             step, axis=1
         )
