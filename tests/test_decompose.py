@@ -267,7 +267,8 @@ def test_the_default_method_is_resolved_once_for_the_problem():
     split, whole = _problem(NESTED, 5, seed=1), _problem("2-(1-(2,2),2)", 5, seed=1)
     assert has_decomposition(split.topology, 5) and not has_decomposition(whole.topology, 5)
     assert resolve_method("default", split) == resolve_method("staged", split) == "staged"
-    assert resolve_method("default", whole) == resolve_method("staged", whole) == "multistart"
+    assert resolve_method("staged", whole) == "multistart"  # staged's fallback
+    assert resolve_method("default", whole) == "batched"  # square, frames at poses only
     assert resolve_method("ga-lm", split) == "ga-lm"
     result = solve(whole, method="staged", time_limit=30.0, seed=1)
     assert result.status == "solved" and result.method == "multistart"

@@ -174,7 +174,7 @@ def test_a_tiny_problem_is_solved_and_verified():
     solution = result.solutions[0]
     assert solution.residual < VERIFY_TOLERANCE
     assert verify(problem.topology, problem.task, solution.variables) < VERIFY_TOLERANCE
-    assert result.method == "multistart"
+    assert result.method == "batched"  # the default for a square task at poses only
 
 
 def test_same_seed_same_solutions():
@@ -304,16 +304,24 @@ def test_time_limit_is_respected(method, ticking_clock):
     assert result.status in {"time_limit", "no_solution"}
 
 
-def test_progress_is_reported():
+@pytest.mark.parametrize("method", ["multistart", "batched"])
+def test_progress_is_reported(method):
     calls: list[tuple[int, int, float]] = []
 
     def on_progress(found: int, starts: int, best_residual: float) -> None:
         calls.append((found, starts, best_residual))
 
     problem = _problem("2", 3, seed=1)
-    result = solve(problem, n_solutions=1, time_limit=20.0, on_progress=on_progress)
-    assert len(calls) == result.n_starts
-    assert [c[1] for c in calls] == list(range(1, result.n_starts + 1))
+    result = solve(
+        problem, method=method, n_solutions=1, time_limit=20.0, on_progress=on_progress
+    )
+    # once per start that ended; the batched run also counts the starts it had begun
+    # when it stopped (a resumed run begins after them)
+    assert [c[1] for c in calls] == list(range(1, len(calls) + 1))
+    if method == "multistart":
+        assert len(calls) == result.n_starts
+    else:
+        assert 1 <= len(calls) <= result.n_starts
     assert calls[-1][0] == 1
     assert calls[-1][2] == result.best_residual < VERIFY_TOLERANCE
 

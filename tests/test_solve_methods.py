@@ -149,8 +149,10 @@ def test_bad_choices_fail_together_before_any_file(
 def test_the_plan_names_every_choice(chain_task):
     problem = design_problem(CHAIN, chain_task)
     plain = plan_solve(problem)
-    assert (plain.search, plain.method, plain.ranged_first) == ("none", "multistart", False)
-    assert plain.record()["rate_refit"] is False  # no velocity states to eliminate
+    # a square task of frame fingertips at poses only: the batched multistart
+    assert (plain.search, plain.method, plain.ranged_first) == ("none", "batched", False)
+    multistart = plan_solve(problem, "multistart")
+    assert multistart.record()["rate_refit"] is False  # no velocity states to eliminate
     ranged = plan_solve(problem, "default", requirements_from_dict({"joint_range_deg": 90}))
     assert (ranged.search, ranged.ranged_first, ranged.plain_share) == ("square", True, 0.2)
     record = ranged.record(plain_fallback=False)

@@ -235,7 +235,7 @@ def test_forced_overconstrained_task_gets_a_written_best_fit(tmp_path):
 
 @pytest.mark.parametrize(
     ("notation", "expected"),
-    [("1-(2,1-(2,3))", "staged"), ("2-(2,2)", "multistart")],
+    [("1-(2,1-(2,3))", "staged"), ("2-(2,2)", "batched")],
 )
 def test_the_design_file_records_the_method_that_ran(tmp_path, notation, expected):
     task, _ = random_task(parse_topology(notation), 5, seed=2)

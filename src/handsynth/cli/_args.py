@@ -214,7 +214,8 @@ def add_solver_arguments(
         default="default",
         metavar="M",
         help="solver method: default (staged when the equations decompose, continuation "
-        "for joint ranges with free parameters, else multistart), staged, multistart, "
+        "for joint ranges with free parameters, batched for square tasks of frame "
+        "fingertips at poses only, else multistart), staged, multistart, batched, "
         "continuation, ga-lm (the paper's)",
     )
 

@@ -84,11 +84,11 @@ def _largest(diff: np.ndarray) -> np.ndarray:
     return np.max(diff.reshape(diff.shape[0], -1), axis=1, initial=0.0)
 
 
-def _stack(parts: list[tuple[np.ndarray, ...]]) -> tuple[np.ndarray, ...]:
-    """Stored designs' arrays stacked (N, ...), with their sizes (N,)."""
+def _stack(designs: Sequence[Any]) -> tuple[np.ndarray, ...]:
+    """Designs' arrays stacked (N, ...), with their sizes (N,)."""
+    parts = [_as_arrays(d) for d in designs]
     stacked = tuple(np.stack([p[i] for p in parts]) for i in range(4))
-    sizes = np.array([max(float(np.max(np.abs(a), initial=0.0)) for a in p) for p in parts])
-    return (*stacked, sizes)
+    return (*stacked, np.array([design_size(d) for d in designs]))
 
 
 class DistinctDesigns:
@@ -136,7 +136,7 @@ class DistinctDesigns:
         if not self.designs:
             return None
         if self._stacked is None or len(self._stacked[0]) != len(self.designs):
-            self._stacked = _stack([_as_arrays(d) for d in self.designs])
+            self._stacked = _stack(self.designs)
         axes, values, rates, accelerations, sizes = self._stacked
         a_axes, a_values, a_rates, a_acc = _as_arrays(candidate)
         size = design_size(candidate)
@@ -158,5 +158,11 @@ class DistinctDesigns:
         """Store ``variables`` when it is new; return True when it was."""
         if self.find(variables) is not None:
             return False
-        self.designs.append(self.canonical(variables))
+        design = self.canonical(variables)
+        if self._stacked is not None and len(self._stacked[0]) == len(self.designs):
+            one = _stack([design])
+            self._stacked = tuple(
+                np.concatenate([a, b]) for a, b in zip(self._stacked, one, strict=True)
+            )
+        self.designs.append(design)
         return True

@@ -15,7 +15,8 @@ What start ``k`` converges to does not depend on the other starts (each row of t
 follows its own path), so the solutions are those of the multistart's starts; their order
 is the order in which the starts end, which depends only on the seed (and on where the time
 limit cuts the run). ``n_starts`` counts the starts begun, those still in the batch when the
-run ends included, so a resumed run (``first_start + n_starts``) begins with new starts.
+run ends included, so a resumed run (``first_start + n_starts``) begins with new starts;
+``on_progress`` is called once for every start that ends, with the number of starts ended.
 
 It takes a plain :class:`~handsynth.synthesis.DesignProblem` whose task has poses only;
 other problems run the multistart (the method's fallback).
@@ -82,7 +83,6 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
                 found = sieve.accept(result.x)
                 if found is not None:
                     log.add(*found, int(start))
-        if ended:
             best_residual = min(best_residual, sieve.best_residual)
             log.progress(n_ended, best_residual)
     out = run_result(log.solutions, best_residual, begun(), log.elapsed, options, "batched")

@@ -5,6 +5,11 @@ Methods
 ``"multistart"``
     One Levenberg-Marquardt solve per random start, a start abandoned as soon as it
     stalls (:mod:`handsynth.synthesis.solvers._multistart`).
+``"batched"``
+    The multistart's starts and Levenberg-Marquardt, many starts advanced together as
+    stacked arrays (:mod:`handsynth.synthesis.solvers._batched_multistart`); problems
+    without stacked equations (anything but frame fingertips at poses only, without
+    joint ranges or an axis structure) are solved by the multistart.
 ``"ga-lm"``
     The paper's solver: a genetic algorithm over a MINPACK Levenberg-Marquardt local
     stage (:mod:`handsynth.synthesis.solvers._ga`); one GA run per start.
@@ -26,8 +31,12 @@ an axis structure (whose conditions tie the parts together), ``"continuation"`` 
 problem with joint ranges (:class:`~handsynth.synthesis.solvers._ranged.RangedProblem`) and free
 parameters (a family of exact designs, frame fingertips), where it found in-range designs
 faster and more often than the multistart (``benchmarks/bench_continuation.py``, figures
-in ``docs/performance.md``), and ``"multistart"`` for everything else (square tasks
-included: there real continuation paths from start hands fold back before they arrive).
+in ``docs/performance.md``), ``"batched"`` for a square task (no free parameters) of
+frame fingertips at poses only whose equations carry no joint ranges, where it found
+distinct verified solutions two to three times as fast as the multistart from the same
+starts (``benchmarks/bench_rate.py``), and ``"multistart"`` for everything else (square
+tasks with joint ranges included: there real continuation paths from start hands fold
+back before they arrive).
 
 Adding a method
 ---------------
@@ -183,8 +192,11 @@ def resolve_method(method: str | SolverMethod, problem: object) -> str:
     ``"default"`` and ``"staged"``: ``"staged"`` when the problem's tree has a tight
     proper part for its task's ``m`` (a problem without ``topology`` and ``task`` has
     none); otherwise ``"default"`` is ``"continuation"`` for a problem with joint ranges
-    and free parameters that the method takes, and both are ``"multistart"`` for the
-    rest. Other names stand for themselves (a :class:`SolverMethod` for its name).
+    and free parameters that the method takes, ``"batched"`` for a square problem (no
+    free parameters) that the batched method takes (a plain design problem of frame
+    fingertips at poses only: no joint ranges, velocity states or axis structure), and
+    both are ``"multistart"`` for the rest. Other names stand for themselves (a
+    :class:`SolverMethod` for its name).
     """
     check_method(method)
     if isinstance(method, SolverMethod):
@@ -195,7 +207,14 @@ def resolve_method(method: str | SolverMethod, problem: object) -> str:
         return "staged"
     if _ranged_family(problem):
         return "continuation"
+    if _square_batched(problem):
+        return "batched"
     return "multistart"
+
+
+def _square_batched(problem: object) -> bool:
+    """Whether ``problem`` is square (no free parameters) and the batched method takes it."""
+    return supports_batched(problem) and int(problem.counts.free_parameters) == 0  # type: ignore[attr-defined]
 
 
 def _ranged_family(problem: object) -> bool:
