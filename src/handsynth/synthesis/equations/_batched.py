@@ -105,7 +105,7 @@ class BatchedEquations:
         sigma = np.where(np.sum(disp[..., :4] * target[..., :4], axis=-1) < 0, -1.0, 1.0)
         res = (disp - sigma[..., None] * target) * p._w8  # (B, K, b, 8)
         out = np.empty((axes.shape[0], self.n_residuals))
-        out[:, :self._n_task] = res.transpose(0, 2, 1, 3).reshape(axes.shape[0], -1)
+        out[:, : self._n_task] = res.transpose(0, 2, 1, 3).reshape(axes.shape[0], -1)
         out[:, self._n_task :] = self._constraints(axes)
         return out
 
@@ -162,4 +162,3 @@ class BatchedEquations:
         jac[:, p._con_flat_r] = con_r.reshape(batch, -1)
         jac[:, p._con_flat_p] = (2.0 * axes[:, pj, :3]).reshape(batch, -1)
         return jac.reshape(batch, self.n_residuals, p._width)[:, :, :-1]
-

@@ -46,6 +46,9 @@ __all__ = [
     "batched_levenberg_marquardt",
 ]
 
+DEFAULT_OPTIONS = LMOptions()
+"""The settings used when none are given (those of :class:`LMOptions`)."""
+
 BatchedResidual = Callable[[np.ndarray], np.ndarray]
 """``X (B, n) -> R (B, r)``: the residuals of a stack of points."""
 
@@ -166,7 +169,7 @@ class BatchedLevenbergMarquardt:
         self,
         residual: BatchedResidual,
         jacobian: BatchedJacobian,
-        options: LMOptions = LMOptions(),
+        options: LMOptions = DEFAULT_OPTIONS,
     ) -> None:
         self.residual = residual
         self.jacobian = jacobian
@@ -405,7 +408,7 @@ def batched_levenberg_marquardt(
     jacobian: BatchedJacobian,
     starts: np.ndarray,
     *,
-    options: LMOptions = LMOptions(),
+    options: LMOptions = DEFAULT_OPTIONS,
     deadline: float | None = None,
 ) -> list[LMResult]:
     """Run Levenberg-Marquardt from every row of ``starts`` (k, n) together.
