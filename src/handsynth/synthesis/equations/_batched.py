@@ -45,6 +45,27 @@ def _transposed(q: np.ndarray, table: np.ndarray) -> np.ndarray:
     return (q @ table).reshape(*q.shape[:-1], 8, 8)
 
 
+def _position_products(exps: np.ndarray) -> np.ndarray:
+    """``P_l^T = (L(pre_l) R(suf_l))^T`` (..., L, 8, 8) along branches of exponentials
+    ``E_l`` (..., L, 8), ``pre_l = E_0 ... E_{l-1}`` and ``suf_l = E_{l+1} ... E_{L-1}``.
+
+    As products of 8 x 8 matrices: ``L(pre_l)^T = L(E_{l-1})^T L(pre_{l-1})^T`` and
+    ``R(suf_l)^T = R(E_{l+1})^T R(suf_{l+1})^T`` (``R(ab) = R(b) R(a)``).
+    """
+    left = _transposed(exps, _LEFT_T)
+    right = _transposed(exps, _RIGHT_T)
+    n = exps.shape[-2]
+    pre = np.empty_like(left)
+    suf = np.empty_like(right)
+    pre[..., 0, :, :] = np.eye(8)
+    suf[..., n - 1, :, :] = np.eye(8)
+    for pos in range(1, n):
+        pre[..., pos, :, :] = left[..., pos - 1, :, :] @ pre[..., pos - 1, :, :]
+        back = n - 1 - pos
+        suf[..., back, :, :] = right[..., back + 1, :, :] @ suf[..., back + 1, :, :]
+    return suf @ pre
+
+
 def batched_equations(problem: object) -> BatchedEquations | None:
     """The stacked evaluation of ``problem``'s equations, or None where it has none.
 
@@ -146,9 +167,7 @@ class BatchedEquations:
         exps = p._branch_exponentials(twists, values)  # (B, K, b, L, 8)
         # d(pre E suf) = pre dE suf = P dE with P = L(pre) R(suf): one 8 x 8 matrix per
         # branch position, applied to the 7 derivatives of E (value, then axis)
-        pre = p._prefix(exps)[..., :-1, :]
-        suf = p._suffix(exps)
-        product_t = _transposed(suf, _RIGHT_T) @ _transposed(pre, _LEFT_T)  # P^T
+        product_t = _position_products(exps)  # P^T
         d_exps = self._exponential_derivatives(twists, values)
         d_disp = d_exps @ product_t  # (B, K, b, L, 7, 8)
         jac = np.zeros((batch, self.n_residuals * p._width))
