@@ -26,6 +26,7 @@ from handsynth.synthesis.solvers._batched_lm import (
     BatchedLevenbergMarquardt,
     batched_levenberg_marquardt,
 )
+from handsynth.synthesis.solvers._batched_multistart import BATCH_SIZE, FIRST_BATCH, batch_target
 from handsynth.synthesis.solvers._lm import LMOptions, levenberg_marquardt, single_threaded_blas
 from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._ranged import RangedProblem
@@ -248,3 +249,10 @@ def test_the_stacked_duplicate_search_is_the_pairwise_one():
             None,
         )
         assert distinct.find(candidate) == pairwise
+
+
+def test_the_batch_starts_small_and_fills_as_solutions_come():
+    assert batch_target(0, 0) == FIRST_BATCH < BATCH_SIZE
+    assert batch_target(1, 0) == 2 * FIRST_BATCH
+    assert batch_target(0, 3) == FIRST_BATCH + 3  # every ended start makes room for one more
+    assert batch_target(3, 0) == batch_target(0, 10**6) == batch_target(50, 50) == BATCH_SIZE

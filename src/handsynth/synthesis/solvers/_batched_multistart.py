@@ -3,7 +3,8 @@
 The method ``"batched"`` draws start ``k`` exactly as the multistart does
 (``problem.random_start(start_generator(seed, k))``) and runs from it the multistart's
 Levenberg-Marquardt (:data:`~handsynth.synthesis.solvers._multistart.MULTISTART_OPTIONS`),
-but :data:`BATCH_SIZE` starts at a time, advanced together by
+but many starts at a time (:func:`batch_target`: a few at first, up to :data:`BATCH_SIZE`
+as solutions come), advanced together by
 :class:`~handsynth.synthesis.solvers._batched_lm.BatchedLevenbergMarquardt` on the stacked
 equations (:func:`~handsynth.synthesis.equations.batched_equations`). A start that ends
 leaves the batch at once and the next start takes its place, so the batch stays full. Each
@@ -35,10 +36,26 @@ from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._solution import Solution, SolveOptions, SolveResult, run_result
 from handsynth.synthesis.solvers._starts import start_generator
 
-__all__ = ["BATCH_SIZE", "solve_batched", "supports_batched"]
+__all__ = ["BATCH_SIZE", "FIRST_BATCH", "batch_target", "solve_batched", "supports_batched"]
 
 BATCH_SIZE = 32
-"""Starts advanced together."""
+"""Most starts advanced together."""
+
+FIRST_BATCH = 4
+"""Starts advanced together at first (see :func:`batch_target`)."""
+
+
+def batch_target(n_found: int, n_ended: int) -> int:
+    """How many starts to keep in the batch after ``n_found`` solutions and ``n_ended``
+    ended starts: :data:`FIRST_BATCH`, doubled by every solution found and one more for
+    every start that ended, up to :data:`BATCH_SIZE`.
+
+    A batch costs in proportion to its size at every iteration, and the first converged
+    start of a batch needs some 40 iterations whatever its size: a small first batch
+    gives the first solution about as soon as the multistart does, a full one the most
+    solutions per second once the run goes on.
+    """
+    return min(BATCH_SIZE, FIRST_BATCH * 2 ** min(n_found, 8) + n_ended)
 
 
 def supports_batched(problem: object) -> bool:
@@ -63,7 +80,7 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
         return next_start - options.first_start
 
     while not log.done and log.elapsed <= options.time_limit:
-        room = BATCH_SIZE - solver.n_live
+        room = batch_target(len(log.solutions), n_ended) - solver.n_live
         if options.max_starts is not None:
             room = min(room, options.max_starts - begun())
         if room > 0:
