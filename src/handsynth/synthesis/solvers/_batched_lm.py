@@ -148,8 +148,12 @@ def _cholesky_solve(factors: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 def _normal_equations(jac: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``J^T r`` (B, n) and ``J^T J`` (B, n, n) of a stack of Jacobians."""
     grad = np.einsum("brn,br->bn", jac, r)
-    normal = np.einsum("bri,brj->bij", jac, jac, optimize=True)
+    normal = np.einsum("bri,brj->bij", jac, jac, optimize=_PAIR_PATH)
     return grad, normal
+
+
+# the contraction order of J^T J, given so that einsum does not search for it every time
+_PAIR_PATH = ["einsum_path", (0, 1)]
 
 
 class BatchedLevenbergMarquardt:
