@@ -5,10 +5,11 @@ The task is the bundled ``examples/paper_example_task.toml`` (``2-(1-(2,2),2)``,
 90 unknowns: no free parameters, no tight proper part). Every run asks for far more
 solutions than it can find (``--ask``, default 10000) within ``--seconds`` (default 10),
 so it runs its whole time; its rate is the number of distinct verified solutions it
-reported divided by its elapsed time. The methods take turns on each solver seed (the
+reported divided by its elapsed time, and (less sensitive to other processes on a shared
+machine) by the processor time it took. The methods take turns on each solver seed (the
 first method alternating from seed to seed), so a change of machine load falls on both.
-Printed: per seed and method the solutions, starts and rate; then per method the median
-rate, and the median over seeds of the rate's ratio to the multistart's.
+Printed: per seed and method the solutions, starts and rates; then per method the median
+rates, and the medians over seeds of the rates' ratios to the multistart's.
 
 Usage: ``python benchmarks/bench_rate.py [--seeds 5] [--seconds 10] [--methods default multistart]``
 """
@@ -45,28 +46,45 @@ def main(argv: list[str] | None = None) -> int:
     names = {m: resolve_method(m, problem) for m in args.methods}
     print("methods:", ", ".join(f"{m} ({names[m]})" for m in args.methods))
     rates: dict[str, list[float]] = {m: [] for m in args.methods}
+    cpu_rates: dict[str, list[float]] = {m: [] for m in args.methods}
     for seed in range(args.seeds):
         order = args.methods if seed % 2 == 0 else args.methods[::-1]
         for method in order:
+            cpu = time.process_time()
             result = solve(
                 problem, method=method, n_solutions=args.ask, time_limit=args.seconds, seed=seed
             )
-            rate = len(result.solutions) / result.elapsed
-            rates[method].append(rate)
+            cpu = time.process_time() - cpu
+            found = len(result.solutions)
+            rates[method].append(found / result.elapsed)
+            cpu_rates[method].append(found / cpu)
             print(
-                f"  seed {seed} {method:12s} {len(result.solutions):4d} distinct, "
-                f"{result.n_starts:5d} starts, {result.elapsed:6.2f} s: {rate:6.2f} /s",
+                f"  seed {seed} {method:12s} {found:4d} distinct, {result.n_starts:5d} starts, "
+                f"{result.elapsed:6.2f} s ({cpu:5.2f} s processor): "
+                f"{found / result.elapsed:6.2f} /s ({found / cpu:6.2f} /processor s)",
                 file=sys.stderr,
                 flush=True,
             )
     base = "multistart" if "multistart" in rates else args.methods[-1]
-    print(f"{'method':<24s} {'distinct/s (median)':>20s} {'ratio to ' + base:>20s}")
+    print(
+        f"{'method':<24s} {'distinct/s':>11s} {'ratio':>7s} "
+        f"{'per processor s':>16s} {'ratio':>7s}   (medians; ratios to {base}, seed by seed)"
+    )
     for method in args.methods:
-        ratios = [a / b for a, b in zip(rates[method], rates[base], strict=True) if b > 0]
-        ratio = statistics.median(ratios) if ratios else float("nan")
         label = f"{method} ({names[method]})"
-        print(f"{label:<24s} {statistics.median(rates[method]):20.2f} {ratio:20.2f}")
+        print(
+            f"{label:<24s} {statistics.median(rates[method]):11.2f} "
+            f"{_ratio(rates[method], rates[base]):7.2f} "
+            f"{statistics.median(cpu_rates[method]):16.2f} "
+            f"{_ratio(cpu_rates[method], cpu_rates[base]):7.2f}"
+        )
     return 0
+
+
+def _ratio(rates: list[float], base: list[float]) -> float:
+    """Median over seeds of ``rates / base`` (nan when no base rate is positive)."""
+    ratios = [a / b for a, b in zip(rates, base, strict=True) if b > 0]
+    return statistics.median(ratios) if ratios else float("nan")
 
 
 if __name__ == "__main__":

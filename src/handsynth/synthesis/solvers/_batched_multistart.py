@@ -15,8 +15,9 @@ converged start goes through the same
 What start ``k`` converges to does not depend on the other starts (each row of the batch
 follows its own path), so the solutions are those of the multistart's starts; their order
 is the order in which the starts end, which depends only on the seed (and on where the time
-limit cuts the run). ``n_starts`` counts the starts begun, those still in the batch when the
-run ends included, so a resumed run (``first_start + n_starts``) begins with new starts;
+limit cuts the run: close to it no new start is begun, :data:`REFILL_HORIZON`).
+``n_starts`` counts the starts begun, those still in the batch when the run ends
+included, so a resumed run (``first_start + n_starts``) begins with new starts;
 ``on_progress`` is called once for every start that ends, with the number of starts ended.
 
 It takes a plain :class:`~handsynth.synthesis.DesignProblem` whose task has poses only;
@@ -25,6 +26,7 @@ other problems run the multistart (the method's fallback).
 
 from __future__ import annotations
 
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -58,6 +60,12 @@ def batch_target(n_found: int, n_ended: int) -> int:
     return min(BATCH_SIZE, FIRST_BATCH * 2 ** min(n_found, 8) + n_ended)
 
 
+REFILL_HORIZON = 40
+"""No start is begun (while others still run) when fewer than this many iterations, at the
+recent pace, are left before the time limit: about what a converging start takes (a
+median of 41 on the paper example), so a start begun later would be cut off unfinished."""
+
+
 def supports_batched(problem: object) -> bool:
     """Whether the method ``"batched"`` takes ``problem`` (it has stacked equations)."""
     return batched_equations(problem) is not None
@@ -75,6 +83,7 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
     best_point: tuple[float, int, np.ndarray] | None = None
     next_start = options.first_start
     n_ended = 0
+    pace = 0.0  # seconds an iteration takes, a running average
 
     def begun() -> int:
         return next_start - options.first_start
@@ -83,12 +92,16 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
         room = batch_target(len(log.solutions), n_ended) - solver.n_live
         if options.max_starts is not None:
             room = min(room, options.max_starts - begun())
-        if room > 0:
+        late = log.deadline - time.monotonic() < REFILL_HORIZON * pace
+        if room > 0 and (solver.n_live == 0 or not late):
             numbers = range(next_start, next_start + room)
             starts = [problem.random_start(start_generator(options.seed, k)) for k in numbers]
             solver.add(np.stack(starts), numbers)
             next_start += room
+        clock = time.monotonic()
         ended = solver.iterate(log.deadline)
+        took = time.monotonic() - clock
+        pace = took if pace == 0.0 else 0.8 * pace + 0.2 * took
         if not ended and solver.n_live == 0:
             break
         for start, result in sorted(ended, key=lambda item: item[0]):
