@@ -5,10 +5,13 @@
 ``(B, n_unknowns)`` gives residuals ``(B, n_residuals)`` and Jacobians
 ``(B, n_residuals, n_unknowns)``, row ``i`` of each equal (to rounding) to the single
 evaluation at ``X[i]``. The same formulas and index tables are used (the dual-quaternion
-algebra of :mod:`handsynth.kinematics` broadcasts over leading axes), so one call costs
-about what one single evaluation costs plus the arithmetic: the per-call overhead of
-small numpy operations, which dominates a single evaluation of equations this size, is
-paid once for the whole stack.
+algebra of :mod:`handsynth.kinematics` broadcasts over leading axes), so the fixed cost of
+the many small numpy operations, which dominates a single evaluation of equations this
+size, is paid once for the whole stack: on the paper example (90 unknowns), stacks of 32
+cost a row about an eighth of a single residual and half a single Jacobian (processor
+time). A Jacobian's products ``pre_l dE_l suf_l`` along each branch are applied as one
+8 x 8 matrix ``L(pre_l) R(suf_l)`` per branch position (``L(a) x = a x``,
+``R(a) x = x a``), built as products of 8 x 8 matrices along the branch.
 
 It covers what the equations of a plain :class:`DesignProblem` hold when the task has no
 velocity or acceleration states (pose rows and Plücker constraints); :func:`batched_equations`

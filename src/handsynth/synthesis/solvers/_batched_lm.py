@@ -19,9 +19,10 @@ up to rounding (the batched Cholesky factor is the lower one, the single solver'
 upper one).
 
 Why: on the design equations of a 90-unknown hand (the paper example) one single
-iteration costs about 2 ms, almost all of it the fixed cost of some hundred small numpy
-calls; stacked, the calls are shared and an iteration of 32 runs costs about 0.5 ms a run,
-most of it the linear algebra itself. The single solver stays the one to use for one
+iteration costs about 1 ms of processor time, most of it the fixed cost of some five
+hundred Python and small numpy calls; stacked, the calls are shared and an iteration of
+32 runs costs about 0.45 ms a run, a good part of it the arithmetic itself (Jacobians,
+``J^T J``, Cholesky factors). The single solver stays the one to use for one
 start, for projections between iterates (:func:`~handsynth.synthesis.solvers._varpro.rate_refit`)
 and for problems without a stacked evaluation.
 
