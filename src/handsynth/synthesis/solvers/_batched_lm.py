@@ -6,7 +6,8 @@ Marquardt's scale with Nielsen's update, the same stall rule, the same optional 
 acceleration, the same :class:`~handsynth.synthesis.solvers._lm.LMOptions`) on a set of
 *live* runs whose iterates are the rows of one array ``X`` of shape ``(B, n)``. Each
 iteration makes one stacked residual evaluation for the trial points (two with geodesic
-acceleration), one batched Cholesky factorisation of the damped normal equations and one
+acceleration), one Cholesky factorisation of every run's damped normal equations (LAPACK,
+in place) and one
 stacked Jacobian evaluation for the runs whose step was accepted, whatever ``B`` is. A run
 that converges, stalls, becomes singular or spends its iterations leaves the set at once
 and is handed back; new runs can be added at any time (:meth:`add`), so a caller keeps
@@ -15,8 +16,9 @@ the set full.
 Every run follows its own path: its damping, history and stopping test are its own, and
 the arithmetic on its row does not involve the other rows, so a run's result is the one
 :func:`~handsynth.synthesis.solvers._lm.levenberg_marquardt` gives from the same start
-up to rounding (the batched Cholesky factor is the lower one, the single solver's the
-upper one).
+up to rounding (the stacked products sum in another order; the predicted gain is taken
+from the damped equations, ``(mu step.D.step - step.g) / 2``, which equals the single
+solver's ``-step.g - step.A.step / 2`` for the solved step).
 
 Why: on the design equations of a 90-unknown hand (the paper example) one single
 iteration costs about 1 ms of processor time, most of it the fixed cost of some five
