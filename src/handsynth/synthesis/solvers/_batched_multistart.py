@@ -13,7 +13,8 @@ converged start goes through the same
 (polished, verified through forward kinematics, deduplicated) and is reported as it comes.
 
 What start ``k`` converges to does not depend on the other starts (each row of the batch
-follows its own path), so the solutions are those of the multistart's starts; their order
+follows its own path), so the solutions are those of the multistart's starts (up to
+rounding, which seldom moves where a start ends); their order
 is the order in which the starts end, which depends only on the seed (and on where the time
 limit cuts the run: close to it no new start is begun, :data:`REFILL_HORIZON`).
 ``n_starts`` counts the starts begun, those still in the batch when the run ends
@@ -21,7 +22,9 @@ included, so a resumed run (``first_start + n_starts``) begins with new starts;
 ``on_progress`` is called once for every start that ends, with the number of starts ended.
 
 It takes a plain :class:`~handsynth.synthesis.DesignProblem` whose task has poses only;
-other problems run the multistart (the method's fallback).
+other problems run the multistart (the method's fallback). On the paper example it found
+two to three times as many distinct verified solutions per second as the multistart in the
+same runs (``benchmarks/bench_rate.py``, ``docs/performance.md``).
 """
 
 from __future__ import annotations
