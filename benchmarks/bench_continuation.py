@@ -53,7 +53,7 @@ CASES = {
     "tree": ("2-(1-(2,2),2)", 4),
     "hand": ("0-(4,4,4,4)", 6),
 }
-METHODS = ("multistart", "continuation")
+METHODS = ("multistart", "continuation", "screened")
 REQUIREMENTS = requirements_from_dict({"joint_range_deg": 90})
 
 
@@ -82,13 +82,16 @@ def main() -> None:
     parser.add_argument("--case", nargs="+", choices=sorted(CASES), default=list(CASES))
     parser.add_argument("--tasks", type=int, default=10)
     parser.add_argument("--time-limit", type=float, default=60.0)
+    parser.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS[:2]))
+    parser.add_argument("--first-task", type=int, default=0)
     args = parser.parse_args()
+    methods = tuple(args.methods)
     print(machine(), flush=True)
     for case in args.case:
-        times: dict[str, list[float]] = {m: [] for m in METHODS}
-        solved = dict.fromkeys(METHODS, 0)
-        for seed in range(args.tasks):
-            for method in METHODS:
+        times: dict[str, list[float]] = {m: [] for m in methods}
+        solved = dict.fromkeys(methods, 0)
+        for seed in range(args.first_task, args.first_task + args.tasks):
+            for method in methods:
                 ok, seconds, ran = run(case, seed, method, args.time_limit)
                 times[method].append(seconds)
                 solved[method] += ok
@@ -97,7 +100,7 @@ def main() -> None:
                     f"{'solved' if ok else 'missed'} {seconds:6.1f} s",
                     flush=True,
                 )
-        for method in METHODS:
+        for method in methods:
             t = times[method]
             print(
                 f"{case}: {method}: {solved[method]}/{args.tasks} in range, median "

@@ -99,15 +99,19 @@ def range_bounds(
 
 
 def bounded_start(
-    problem: DesignProblem, limits: dict[int, tuple[float, float]], rng: np.random.Generator
+    problem: DesignProblem,
+    limits: dict[int, tuple[float, float]],
+    rng: np.random.Generator,
+    *,
+    share: float = START_SHARE,
 ) -> np.ndarray:
-    """The problem's random start with every limited value uniform in the middle
-    :data:`START_SHARE` of its range."""
+    """The problem's random start with every limited value uniform in the middle ``share``
+    (:data:`START_SHARE`) of its range."""
     x = problem.random_start(rng)
     lower, upper = range_bounds(problem, limits)
     limited = np.isfinite(lower)
     centre = 0.5 * (lower[limited] + upper[limited])
-    half = 0.5 * (upper[limited] - lower[limited]) * START_SHARE
+    half = 0.5 * (upper[limited] - lower[limited]) * share
     x[limited] = centre + half * rng.uniform(-1.0, 1.0, size=int(limited.sum()))
     return x
 

@@ -16,6 +16,9 @@ Methods
     Parameter continuation from start hands that meet the joint ranges, tracked to the
     task (:mod:`handsynth.synthesis.solvers._continuation`); problems it cannot take (point
     fingertips) are solved by the multistart.
+``"screened"``
+    Levenberg-Marquardt from starts within the joint ranges, a start dropped after a few
+    Jacobians unless it closes in (:mod:`handsynth.synthesis.solvers._screened`).
 ``"default"``
     Not a method of its own: :func:`resolve_method` names the method that runs.
 
@@ -26,8 +29,10 @@ an axis structure (whose conditions tie the parts together), ``"continuation"`` 
 problem with joint ranges (:class:`~handsynth.synthesis.solvers._ranged.RangedProblem`) and free
 parameters (a family of exact designs, frame fingertips), where it found in-range designs
 faster and more often than the multistart (``benchmarks/bench_continuation.py``, figures
-in ``docs/performance.md``), and ``"multistart"`` for everything else (square tasks
-included: there real continuation paths from start hands fold back before they arrive).
+in ``docs/performance.md``), ``"screened"`` for a problem with joint ranges and no free
+parameters (a square task, frame fingertips), where it found in-range designs faster than
+the multistart (same benchmark, ``--case square``; real continuation paths from start
+hands fold back there before they arrive), and ``"multistart"`` for everything else.
 
 Adding a method
 ---------------
@@ -60,6 +65,7 @@ from handsynth.synthesis.solvers._decompose import has_decomposition
 from handsynth.synthesis.solvers._ga import solve_ga
 from handsynth.synthesis.solvers._lm import single_threaded_blas
 from handsynth.synthesis.solvers._multistart import solve_multistart
+from handsynth.synthesis.solvers._screened import solve_screened
 from handsynth.synthesis.solvers._solution import (
     ProgressCallback,
     Solution,
@@ -147,6 +153,11 @@ METHODS: dict[str, SolverMethod] = {
     "continuation": SolverMethod(
         "continuation", solve_continuation, "parameter continuation from in-range start hands"
     ),
+    "screened": SolverMethod(
+        "screened",
+        solve_screened,
+        "Levenberg-Marquardt from in-range starts, each dropped early unless it closes in",
+    ),
 }
 """Method name -> :class:`SolverMethod`: the one table of solver methods."""
 
@@ -175,7 +186,8 @@ def resolve_method(method: str | SolverMethod, problem: object) -> str:
     ``"default"`` and ``"staged"``: ``"staged"`` when the problem's tree has a tight
     proper part for its task's ``m`` (a problem without ``topology`` and ``task`` has
     none); otherwise ``"default"`` is ``"continuation"`` for a problem with joint ranges
-    and free parameters that the method takes, and both are ``"multistart"`` for the
+    and free parameters that the method takes, ``"screened"`` for one with joint ranges and
+    no free parameters (the same frame equations), and both are ``"multistart"`` for the
     rest. Other names stand for themselves (a :class:`SolverMethod` for its name).
     """
     check_method(method)
@@ -187,6 +199,8 @@ def resolve_method(method: str | SolverMethod, problem: object) -> str:
         return "staged"
     if _ranged_family(problem):
         return "continuation"
+    if _ranged_square(problem):
+        return "screened"
     return "multistart"
 
 
@@ -196,6 +210,14 @@ def _ranged_family(problem: object) -> bool:
     if not limits_of(problem) or not supports_continuation(problem):
         return False
     return int(problem.counts.free_parameters) > 0  # type: ignore[attr-defined]
+
+
+def _ranged_square(problem: object) -> bool:
+    """Whether ``problem`` has joint ranges and no free parameters, on the frame design
+    equations (those the continuation method takes)."""
+    if not limits_of(problem) or not supports_continuation(problem):
+        return False
+    return int(problem.counts.free_parameters) == 0  # type: ignore[attr-defined]
 
 
 def run_method(method: str | SolverMethod, problem: Problem, options: SolveOptions) -> SolveResult:
