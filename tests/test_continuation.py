@@ -221,7 +221,7 @@ def test_which_method_default_means():
     _, ranged_square = _problem("3R", 5, 0)
     assert resolve_method("default", ranged_family) == "continuation"
     assert resolve_method("default", family) == "multistart"  # no ranges
-    assert resolve_method("default", ranged_square) == "multistart"
+    assert resolve_method("default", ranged_square) == "screened"
     assert resolve_method("continuation", ranged_square) == "continuation"
     assert "continuation" in METHOD_NAMES
 

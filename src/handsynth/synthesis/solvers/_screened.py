@@ -45,6 +45,7 @@ __all__ = [
     "SCREEN_JACOBIANS",
     "SCREEN_RATIO",
     "START_SHARE",
+    "in_range_attempt",
     "in_range_start",
     "screened_attempt",
     "solve_screened",
@@ -74,8 +75,11 @@ def screened_attempt(
     rng: np.random.Generator,
     deadline: float | None,
     options: LMOptions = MULTISTART_OPTIONS,
+    *,
+    screen: bool = True,
 ) -> Attempt:
-    """One start of the method (module docstring)."""
+    """One start of the method (module docstring); ``screen=False``: the start is not
+    screened (:func:`in_range_attempt`)."""
     project = rate_refit(problem)
     x0 = in_range_start(problem, rng)
     if project is not None:
@@ -85,7 +89,7 @@ def screened_attempt(
         problem.residual,
         problem.jacobian,
         x0,
-        options=replace(options, max_iterations=SCREEN_JACOBIANS),
+        options=replace(options, max_iterations=SCREEN_JACOBIANS) if screen else options,
         deadline=deadline,
         project=project,
         r0=r0,
@@ -105,6 +109,18 @@ def screened_attempt(
         result = replace(result, n_jacobians=result.n_jacobians + first.n_jacobians)
     candidates = (result.x,) if result.converged else ()
     return Attempt(candidates, result.max_residual, result.n_jacobians, result.x)
+
+
+def in_range_attempt(
+    problem: DesignProblem | RangedProblem,
+    rng: np.random.Generator,
+    deadline: float | None,
+    options: LMOptions = MULTISTART_OPTIONS,
+) -> Attempt:
+    """One Levenberg-Marquardt solve from an in-range start (:func:`in_range_start`), not
+    screened: what the staged method runs on a ranged part, whose small square systems
+    (a ``3R`` finger through 5 poses) converge slowly, in 50 to 270 Jacobians."""
+    return screened_attempt(problem, rng, deadline, options, screen=False)
 
 
 def solve_screened(problem: DesignProblem, options: SolveOptions) -> SolveResult:
