@@ -173,7 +173,7 @@ def test_the_design_file_records_the_choices(chain_task, tmp_path):
     )  # fmt: skip
     run = json.loads(out.read_text())["run"]
     choices = run["choices"]
-    assert run["method"] == choices["method"] == "multistart"
+    assert run["method"] == choices["method"] == "screened"
     assert choices["requested_method"] == "default" and choices["search"] == "square"
     assert choices["joint_ranges"] is True and choices["plain_share"] == 0.2
     assert choices["plain_fallback"] is False  # solved within the ranges

@@ -214,8 +214,8 @@ def add_solver_arguments(
         default="default",
         metavar="M",
         help="solver method: default (staged when the equations decompose, continuation "
-        "for joint ranges with free parameters, else multistart), staged, multistart, "
-        "continuation, ga-lm (the paper's)",
+        "for joint ranges with free parameters, screened for joint ranges without, else "
+        "multistart), staged, multistart, continuation, screened, ga-lm (the paper's)",
     )
 
 

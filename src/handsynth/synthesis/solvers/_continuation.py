@@ -56,8 +56,9 @@ its step collapsing. On a square task the path is tracked along its arc length i
 ranged unknowns, through turning points. Measured (``benchmarks/bench_continuation.py``,
 ``docs/performance.md``): on families with joint ranges most paths arrive and the method
 finds in-range designs several times faster than the multistart, so ``"default"`` runs it
-there; on square tasks real paths fold back long before they arrive and the multistart
-stays the default. Tasks whose fingertips fix points or
+there; on square tasks real paths fold back long before they arrive, and the default
+there is the method ``"screened"``
+(:mod:`~handsynth.synthesis.solvers._screened`). Tasks whose fingertips fix points or
 point-directions (:class:`~handsynth.synthesis.equations._partial_equations.PartialDesignProblem`)
 and problems of other forms are solved by the multistart instead, and the result says
 so (its ``method``).

@@ -17,9 +17,9 @@ in the order they are made:
    within the ranges already.
 3. **The method** (``method``): :func:`~handsynth.synthesis.solvers._methods.resolve_method` for
    the problem the solver works on first (ranged or plain): ``staged`` when the tree has
-   a tight proper part, ``continuation`` for ranges with free parameters, ``multistart``
-   otherwise, unless named. A ranged problem solved in stages gives each part the ranges
-   of its own joints (``staged_parts_ranged``).
+   a tight proper part, ``continuation`` for ranges with free parameters, ``screened`` for
+   ranges without, ``multistart`` otherwise, unless named. A ranged problem solved in
+   stages gives each part the ranges of its own joints (``staged_parts_ranged``).
 4. **The plain fallback** (``plain_share``): when the solver over the joint ranges finds
    no exact design, the last :data:`PLAIN_SHARE` of the time goes to the plain solver,
    whose designs, judged, give the best effort (``plain_fallback`` in the record of what
