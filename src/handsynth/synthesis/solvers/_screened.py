@@ -17,8 +17,13 @@ costs. Each start of this method
    multistart's iteration budget) only when its largest residual has fallen to
    :data:`SCREEN_RATIO` of the start's. Of 3000 recorded starts on ten such tasks, every
    one of the 15 that converged had fallen below 0.046 of its start's residual by then,
-   against 0.37 of those that did not (``docs/performance.md``), so a start that misses
-   costs 10 Jacobians instead of about 37.
+   and 37 % of the others below 1/16 (``docs/performance.md``): most starts that miss
+   cost 10 Jacobians instead of about 37, and a start costs about half as much.
+
+On ``2-(1-(2,2),2)`` through 5 poses with ``joint_range_deg = 90`` the method found
+in-range designs on more tasks and sooner than the multistart in the same runs
+(``benchmarks/bench_continuation.py --case square``), so ``"default"`` runs it for square
+tasks with joint ranges (:func:`~handsynth.synthesis.solvers._methods.resolve_method`).
 
 What a start converges to is within the ranges by construction; it is polished and
 verified through forward kinematics like every candidate
