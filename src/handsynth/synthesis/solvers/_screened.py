@@ -50,7 +50,6 @@ __all__ = [
     "SCREEN_JACOBIANS",
     "SCREEN_RATIO",
     "START_SHARE",
-    "in_range_attempt",
     "in_range_start",
     "screened_attempt",
     "solve_screened",
@@ -83,8 +82,8 @@ def screened_attempt(
     *,
     screen: bool = True,
 ) -> Attempt:
-    """One start of the method (module docstring); ``screen=False``: the start is not
-    screened (:func:`in_range_attempt`)."""
+    """One start of the method (module docstring); ``screen=False``: the same start, not
+    screened."""
     project = rate_refit(problem)
     x0 = in_range_start(problem, rng)
     if project is not None:
@@ -114,18 +113,6 @@ def screened_attempt(
         result = replace(result, n_jacobians=result.n_jacobians + first.n_jacobians)
     candidates = (result.x,) if result.converged else ()
     return Attempt(candidates, result.max_residual, result.n_jacobians, result.x)
-
-
-def in_range_attempt(
-    problem: DesignProblem | RangedProblem,
-    rng: np.random.Generator,
-    deadline: float | None,
-    options: LMOptions = MULTISTART_OPTIONS,
-) -> Attempt:
-    """One Levenberg-Marquardt solve from an in-range start (:func:`in_range_start`), not
-    screened: what the staged method runs on a ranged part, whose small square systems
-    (a ``3R`` finger through 5 poses) converge slowly, in 50 to 270 Jacobians."""
-    return screened_attempt(problem, rng, deadline, options, screen=False)
 
 
 def solve_screened(problem: DesignProblem, options: SolveOptions) -> SolveResult:

@@ -30,7 +30,6 @@ from handsynth.synthesis.equations import (
     DesignVariables,
     admission,
     design_problem,
-    limits_of,
     piece_task,
     restrictor,
     subtask,
@@ -38,7 +37,6 @@ from handsynth.synthesis.equations import (
 from handsynth.synthesis.solvers._candidates import CandidateSieve, SolutionLog
 from handsynth.synthesis.solvers._decompose import Stage, decomposition
 from handsynth.synthesis.solvers._multistart import multistart_attempt
-from handsynth.synthesis.solvers._screened import in_range_attempt
 from handsynth.synthesis.solvers._solution import SolveOptions, SolveResult, run_result
 from handsynth.synthesis.solvers._starts import start_generator
 from handsynth.task import Task
@@ -130,8 +128,6 @@ class _Leaf:
         self.sieve = CandidateSieve(problem, ctx.options.dedup_tolerance)
         # a part design that no design meeting the requirements can rest on is dropped
         self.admits = admission(problem)
-        # a ranged part starts within its ranges, away from their ends
-        self.attempt = in_range_attempt if limits_of(problem) else multistart_attempt
 
     def next(self) -> tuple[DesignVariables, int] | None:
         failures = 0
@@ -144,7 +140,7 @@ class _Leaf:
                 self.exhausted = True
                 return None
             start = self.start
-            attempt = self.attempt(self.problem, self.generator(start), self.ctx.deadline)
+            attempt = multistart_attempt(self.problem, self.generator(start), self.ctx.deadline)
             self.start += 1
             self.n_starts += 1
             self.ctx.n_starts += 1
