@@ -99,9 +99,8 @@ def screened_attempt(
         r0=r0,
     )
     result = first
-    if first.reason == "max_iterations" and first.max_residual <= SCREEN_RATIO * float(
-        np.max(np.abs(r0))
-    ):
+    passed = first.max_residual <= SCREEN_RATIO * float(np.max(np.abs(r0)))
+    if screen and first.reason == "max_iterations" and passed:
         result = levenberg_marquardt(
             problem.residual,
             problem.jacobian,
