@@ -214,9 +214,9 @@ def add_solver_arguments(
         default="default",
         metavar="M",
         help="solver method: default (staged when the equations decompose, continuation "
-        "for joint ranges with free parameters, batched for square tasks of frame "
-        "fingertips at poses only, else multistart), staged, multistart, batched, "
-        "continuation, ga-lm (the paper's)",
+        "for joint ranges with free parameters, screened for joint ranges without, "
+        "batched for square tasks of frame fingertips at poses only, else multistart), "
+        "staged, multistart, batched, continuation, screened, ga-lm (the paper's)",
     )
 
 
