@@ -80,7 +80,7 @@ def test_only_plain_frame_tasks_at_poses_have_stacked_equations(paper):
     assert batched_equations(object()) is None
     # and the method hands those to the multistart
     assert resolve_method("batched", ranged) == "multistart"
-    assert resolve_method("default", ranged) == "multistart"  # square with ranges
+    assert resolve_method("default", ranged) == "screened"  # square with ranges
     assert resolve_method("default", paper) == resolve_method("batched", paper) == "batched"
 
 

@@ -46,7 +46,7 @@ def test_default_is_screened_for_ranged_square_tasks_only():
     _, ranged_family = _problem("2-(1-(2,2),2)", 4, 0)
     assert ranged_square.counts.free_parameters == 0
     assert resolve_method("default", ranged_square) == "screened"
-    assert resolve_method("default", square) == "multistart"  # no ranges
+    assert resolve_method("default", square) == "batched"  # no ranges: the batched multistart
     assert resolve_method("default", ranged_family) == "continuation"
     assert resolve_method("screened", square) == "screened"
     assert "screened" in METHOD_NAMES
