@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from _helpers import run_cli
 from handsynth.synthesis import (
@@ -19,15 +21,22 @@ from handsynth.synthesis import (
     solve,
     verify,
 )
+from handsynth.synthesis.equations._partial_equations import PartialDesignProblem
+from handsynth.synthesis.solvers._batched_lm import Screen, batched_levenberg_marquardt
 from handsynth.synthesis.solvers._bounded import range_bounds
+from handsynth.synthesis.solvers._lm import levenberg_marquardt, single_threaded_blas
+from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._ranged import RangedProblem
+from handsynth.synthesis.solvers._ranged_batched import stacked_equations
 from handsynth.synthesis.solvers._screened import (
     SCREEN_JACOBIANS,
+    SCREEN_RATIO,
     START_SHARE,
     in_range_start,
     screened_attempt,
 )
-from handsynth.synthesis.solvers._starts import start_generator
+from handsynth.synthesis.solvers._solution import SolveOptions
+from handsynth.synthesis.solvers._starts import run_starts, start_generator
 from handsynth.topology import parse_topology
 
 NINETY = requirements_from_dict({"joint_range_deg": 90})
@@ -115,3 +124,107 @@ def test_cli_method_screened(tmp_path, capsys):
     )  # fmt: skip
     assert code == 0, err
     assert '"method": "screened"' in out.read_text()
+
+
+# -- batched starts -----------------------------------------------------------------------
+
+
+def test_stacked_ranged_equations_are_the_single_ones_row_by_row():
+    problem, _ = _problem("2-(1-(2,2),2)", 5, 0)
+    # some joints limited, some not: both kinds of columns
+    ranged = RangedProblem(problem, {0: (-1.0, 0.5), 2: HALF_TURN, 5: (-0.2, 1.2)})
+    equations = stacked_equations(ranged)
+    assert equations is not None
+    points = np.stack([ranged.random_start(start_generator(4, k)) for k in range(5)])
+    residuals, jacobians = equations.residual(points), equations.jacobian(points)
+    assert residuals.shape == (5, problem.n_residuals)
+    assert jacobians.shape == (5, problem.n_residuals, problem.n_unknowns)
+    for i, x in enumerate(points):
+        np.testing.assert_allclose(residuals[i], ranged.residual(x), rtol=0, atol=1e-13)
+        np.testing.assert_allclose(jacobians[i], ranged.jacobian(x), rtol=0, atol=1e-12)
+    # the chain rule: limited columns differ from the plain Jacobian at the real values
+    plain = problem.jacobian(ranged.real(points[0]))
+    assert not np.allclose(jacobians[0], plain)
+    # a difference quotient of the stacked residual along a limited value's u
+    column = int(ranged.problem.unpack(np.arange(1.0, problem.n_unknowns + 1)).values[2, 3]) - 1
+    step = np.zeros(problem.n_unknowns)
+    step[column] = 1e-6
+    quotient = (equations.residual(points[:1] + step) - equations.residual(points[:1] - step))
+    np.testing.assert_allclose(quotient[0] / 2e-6, jacobians[0, :, column], atol=1e-6)
+
+
+def test_only_ranged_problems_over_plain_frame_equations_have_stacked_ones():
+    topology = parse_topology("3R")
+    point, _ = random_task(topology, 4, seed=0, fingertip_kinds="point")
+    with_velocity, _ = random_task(topology, 2, velocities=(1,), seed=1)
+    for other in (
+        PartialDesignProblem(topology, point.for_topology(topology)),
+        DesignProblem(topology, with_velocity),
+    ):
+        assert stacked_equations(RangedProblem(other, {0: HALF_TURN})) is None
+    plain, _ = _problem("3R", 5, 2)
+    assert stacked_equations(plain) is not None  # the plain problem's own
+
+
+def test_the_batched_screen_drops_and_goes_on_as_the_single_screened_start():
+    _, ranged = _problem("2-(1-(2,2),2)", 5, 0)
+    equations = stacked_equations(ranged)
+    numbers = range(16)
+    starts = np.stack([in_range_start(ranged, start_generator(1, k)) for k in numbers])
+    with single_threaded_blas():
+        batched = batched_levenberg_marquardt(
+            equations.residual,
+            equations.jacobian,
+            starts,
+            options=MULTISTART_OPTIONS,
+            screen=Screen(SCREEN_JACOBIANS, SCREEN_RATIO),
+        )
+        single = [screened_attempt(ranged, start_generator(1, k), None) for k in numbers]
+        # the single screen: the first SCREEN_JACOBIANS iterations, then the ratio
+        first = [
+            levenberg_marquardt(
+                ranged.residual,
+                ranged.jacobian,
+                x,
+                options=replace(MULTISTART_OPTIONS, max_iterations=SCREEN_JACOBIANS),
+            )
+            for x in starts
+        ]
+    dropped = [
+        k
+        for k, (f, x) in enumerate(zip(first, starts, strict=True))
+        if f.reason == "max_iterations"
+        and f.max_residual > SCREEN_RATIO * np.max(np.abs(ranged.residual(x)))
+    ]
+    assert dropped and len(dropped) < len(numbers)  # some dropped, some went on
+    assert [b.reason == "screened" for b in batched] == [k in dropped for k in numbers]
+    for b, s in zip(batched, single, strict=True):
+        assert b.max_residual == pytest.approx(s.best_residual, rel=1e-6, abs=1e-13)
+        if b.reason == "screened":
+            assert b.n_iterations == SCREEN_JACOBIANS
+    # passed ones ran on past the screen
+    assert any(b.n_iterations > SCREEN_JACOBIANS for b in batched)
+    # without a screen nothing is dropped
+    unscreened = batched_levenberg_marquardt(
+        equations.residual, equations.jacobian, starts[:4], options=MULTISTART_OPTIONS
+    )
+    assert all(b.reason != "screened" for b in unscreened)
+
+
+def test_batched_screened_finds_the_single_screened_designs_from_the_same_starts():
+    _, ranged = _problem("2-(1-(2,2),2)", 5, 3)
+    options = SolveOptions(n_solutions=5, time_limit=600.0, seed=1, max_starts=150)
+    with single_threaded_blas():
+        batched = solve(
+            ranged, method="screened", n_solutions=5, seed=1, time_limit=600.0, max_starts=150
+        )
+        single = run_starts(ranged, screened_attempt, options, "screened")
+    assert batched.method == single.method == "screened"
+    assert batched.n_starts == single.n_starts == 150
+    assert len(single.solutions) >= 2  # the budget meets some in-range designs
+    assert [s.start for s in batched.solutions] == [s.start for s in single.solutions]
+    for b, s in zip(batched.solutions, single.solutions, strict=True):
+        np.testing.assert_allclose(b.variables.axes, s.variables.axes, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(b.variables.values, s.variables.values, rtol=0, atol=1e-8)
+        assert np.abs(b.variables.values[:, 1:]).max() <= math.pi / 2 + 1e-12
+        assert verify(ranged.topology, ranged.task, b.variables) < 1e-9

@@ -28,6 +28,12 @@ hundred Python and small numpy calls; stacked, the calls are shared and an itera
 start, for projections between iterates (:func:`~handsynth.synthesis.solvers._varpro.rate_refit`)
 and for problems without a stacked evaluation.
 
+A :class:`Screen` drops runs early: a run that has taken ``iterations`` iterations
+without its largest residual falling to ``ratio`` of its start's ends as ``"screened"``;
+one that has goes on from where it stands as a fresh run (its damping, scaling and stall
+history started anew, the rest of its iteration budget left), as a second call of the
+single solver from that point would. Without one (the default) no run is screened.
+
 :func:`batched_levenberg_marquardt` runs a fixed set of starts to their ends.
 """
 
@@ -46,6 +52,7 @@ __all__ = [
     "BatchedJacobian",
     "BatchedLevenbergMarquardt",
     "BatchedResidual",
+    "Screen",
     "batched_levenberg_marquardt",
 ]
 
@@ -57,6 +64,22 @@ BatchedResidual = Callable[[np.ndarray], np.ndarray]
 
 BatchedJacobian = Callable[[np.ndarray], np.ndarray]
 """``X (B, n) -> J (B, r, n)``: the Jacobians of a stack of points."""
+
+
+@dataclass(frozen=True)
+class Screen:
+    """An early test of every run (module docstring).
+
+    Attributes
+    ----------
+    iterations : int
+        Iterations after which a run is screened.
+    ratio : float
+        Largest residual a run may have then, as a share of its start's.
+    """
+
+    iterations: int
+    ratio: float
 
 
 _ARRAYS = (
@@ -73,6 +96,7 @@ _ARRAYS = (
     "n_jac",
     "history",
     "length",
+    "start_worst",
 )
 
 
@@ -95,6 +119,7 @@ class _Runs:
     n_jac: np.ndarray  # (C,) int
     history: np.ndarray  # (C, max_iterations + 2): costs after each counted iteration
     length: np.ndarray  # (C,) int: entries of ``history`` in use
+    start_worst: np.ndarray  # (C,) largest absolute residual at the start
 
     def rows(self, index: np.ndarray) -> slice | np.ndarray:
         """``index`` (sorted slot numbers) as a slice when it is every slot: the arrays
@@ -170,6 +195,8 @@ class BatchedLevenbergMarquardt:
         ``X (B, n) -> J (B, r, n)`` (:data:`BatchedJacobian`).
     options : LMOptions
         As for :func:`~handsynth.synthesis.solvers._lm.levenberg_marquardt`.
+    screen : Screen, optional
+        Drop the runs that do not close in early (module docstring); none by default.
     """
 
     def __init__(
@@ -177,10 +204,13 @@ class BatchedLevenbergMarquardt:
         residual: BatchedResidual,
         jacobian: BatchedJacobian,
         options: LMOptions = DEFAULT_OPTIONS,
+        *,
+        screen: Screen | None = None,
     ) -> None:
         self.residual = residual
         self.jacobian = jacobian
         self.options = options
+        self.screen = screen
         self._runs: _Runs | None = None
         self._finished: list[tuple[Hashable, LMResult]] = []
 
@@ -217,9 +247,7 @@ class BatchedLevenbergMarquardt:
         x, r, cost = x[keep], r[keep], cost[keep]
         jac = self.jacobian(x)
         grad, normal = _normal_equations(jac, r)
-        scale = np.maximum(np.diagonal(normal, axis1=1, axis2=2).copy(), 1e-12)
-        if not self.options.marquardt_scaling:
-            scale = np.repeat(np.max(scale, axis=1, keepdims=True), scale.shape[1], axis=1)
+        scale = self._start_scale(normal)
         k = len(keep)
         history = np.full((k, self.options.max_iterations + 2), np.nan)
         history[:, 0] = cost
@@ -239,6 +267,7 @@ class BatchedLevenbergMarquardt:
             n_jac=np.ones(k, dtype=int),
             history=history,
             length=np.ones(k, dtype=int),
+            start_worst=worst[keep],
         )
         if self._runs is None:
             self._runs = runs
@@ -268,6 +297,8 @@ class BatchedLevenbergMarquardt:
         spent = live[runs.n_iter[live] >= opts.max_iterations]
         reasons[spent] = "max_iterations"
         active = live[runs.n_iter[live] < opts.max_iterations]
+        if self.screen is not None:
+            active = self._screened(runs, active, reasons)
         runs.n_iter[active] += 1
         factors, failed = self._factor(runs, active)
         if len(failed):
@@ -279,6 +310,35 @@ class BatchedLevenbergMarquardt:
         if len(stepping):
             self._step(runs, stepping, factors, reasons)
         return out + self._retire(reasons)
+
+    def _start_scale(self, normal: np.ndarray) -> np.ndarray:
+        """The damping scale of runs starting with the normal matrices ``normal``."""
+        scale = np.maximum(np.diagonal(normal, axis1=1, axis2=2).copy(), 1e-12)
+        if not self.options.marquardt_scaling:
+            scale = np.repeat(np.max(scale, axis=1, keepdims=True), scale.shape[1], axis=1)
+        return scale
+
+    def _screened(self, runs: _Runs, active: np.ndarray, reasons: np.ndarray) -> np.ndarray:
+        """Screen the rows of ``active`` that have just taken the screen's iterations:
+        those that did not close in get the reason ``"screened"``, the others start
+        afresh from where they stand. Returns the rows that go on."""
+        screen = self.screen
+        assert screen is not None
+        due = active[runs.n_iter[active] == screen.iterations]
+        if not len(due):
+            return active
+        worst = np.max(np.abs(runs.r[due]), axis=1)
+        passed = worst <= screen.ratio * runs.start_worst[due]
+        reasons[due[~passed]] = "screened"
+        fresh = due[passed]
+        if len(fresh):
+            runs.scale[fresh] = self._start_scale(runs.normal[fresh])
+            runs.mu[fresh] = self.options.initial_damping * np.max(runs.scale[fresh], axis=1)
+            runs.nu[fresh] = 2.0
+            runs.history[fresh] = np.nan
+            runs.history[fresh, 0] = runs.cost[fresh]
+            runs.length[fresh] = 1
+        return np.setdiff1d(active, due[~passed], assume_unique=True)
 
     def _factor(self, runs: _Runs, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Cholesky factors (:func:`_cholesky_factor`) of the damped normal matrices of the
@@ -417,6 +477,7 @@ def batched_levenberg_marquardt(
     *,
     options: LMOptions = DEFAULT_OPTIONS,
     deadline: float | None = None,
+    screen: Screen | None = None,
 ) -> list[LMResult]:
     """Run Levenberg-Marquardt from every row of ``starts`` (k, n) together.
 
@@ -427,7 +488,7 @@ def batched_levenberg_marquardt(
         :func:`~handsynth.synthesis.solvers._lm.levenberg_marquardt` would give each
         (module docstring).
     """
-    solver = BatchedLevenbergMarquardt(residual, jacobian, options)
+    solver = BatchedLevenbergMarquardt(residual, jacobian, options, screen=screen)
     starts = np.array(starts, dtype=float, ndmin=2)
     solver.add(starts, range(starts.shape[0]))
     results: dict[Hashable, LMResult] = {}

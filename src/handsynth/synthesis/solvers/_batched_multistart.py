@@ -30,18 +30,27 @@ same runs (``benchmarks/bench_rate.py``, ``docs/performance.md``).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
 from handsynth.synthesis.equations import DesignProblem, batched_equations
-from handsynth.synthesis.solvers._batched_lm import BatchedLevenbergMarquardt
+from handsynth.synthesis.solvers._batched_lm import BatchedLevenbergMarquardt, Screen
 from handsynth.synthesis.solvers._candidates import CandidateSieve, SolutionLog
 from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._solution import Solution, SolveOptions, SolveResult, run_result
 from handsynth.synthesis.solvers._starts import start_generator
 
-__all__ = ["BATCH_SIZE", "FIRST_BATCH", "batch_target", "solve_batched", "supports_batched"]
+__all__ = [
+    "BATCH_SIZE",
+    "FIRST_BATCH",
+    "batch_target",
+    "run_batched_starts",
+    "solve_batched",
+    "supports_batched",
+]
 
 BATCH_SIZE = 32
 """Most starts advanced together."""
@@ -79,7 +88,27 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
     equations = batched_equations(problem)
     if equations is None:
         raise ValueError("the batched multistart takes a DesignProblem with poses only")
-    solver = BatchedLevenbergMarquardt(equations.residual, equations.jacobian, MULTISTART_OPTIONS)
+    return run_batched_starts(
+        problem, equations, lambda rng: problem.random_start(rng), options, "batched"
+    )
+
+
+def run_batched_starts(
+    problem: Any,
+    equations: Any,
+    start: Callable[[np.random.Generator], np.ndarray],
+    options: SolveOptions,
+    method: str,
+    *,
+    screen: Screen | None = None,
+) -> SolveResult:
+    """Run starts ``start(start_generator(seed, k))`` of ``problem`` through the batched
+    Levenberg-Marquardt on ``equations`` (its stacked ``residual`` and ``jacobian``),
+    the batch kept full, converged ones sieved (module docstring); ``screen``: the
+    batched solver's early screen of every start."""
+    solver = BatchedLevenbergMarquardt(
+        equations.residual, equations.jacobian, MULTISTART_OPTIONS, screen=screen
+    )
     log = SolutionLog(options)
     sieve = CandidateSieve(problem, options.dedup_tolerance, options.known)
     best_residual = float("inf")
@@ -98,7 +127,7 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
         late = log.deadline - time.monotonic() < REFILL_HORIZON * pace
         if room > 0 and (solver.n_live == 0 or not late):
             numbers = range(next_start, next_start + room)
-            starts = [problem.random_start(start_generator(options.seed, k)) for k in numbers]
+            starts = [start(start_generator(options.seed, k)) for k in numbers]
             solver.add(np.stack(starts), numbers)
             next_start += room
         clock = time.monotonic()
@@ -107,18 +136,18 @@ def solve_batched(problem: DesignProblem, options: SolveOptions) -> SolveResult:
         pace = took if pace == 0.0 else 0.8 * pace + 0.2 * took
         if not ended and solver.n_live == 0:
             break
-        for start, result in sorted(ended, key=lambda item: item[0]):
+        for number, result in sorted(ended, key=lambda item: item[0]):
             n_ended += 1
             best_residual = min(best_residual, result.max_residual)
             if best_point is None or result.max_residual < best_point[0]:
-                best_point = (result.max_residual, int(start), result.x)
+                best_point = (result.max_residual, int(number), result.x)
             if result.converged and not log.done:
                 found = sieve.accept(result.x)
                 if found is not None:
-                    log.add(*found, int(start))
+                    log.add(*found, int(number))
             best_residual = min(best_residual, sieve.best_residual)
             log.progress(n_ended, best_residual)
-    out = run_result(log.solutions, best_residual, begun(), log.elapsed, options, "batched")
+    out = run_result(log.solutions, best_residual, begun(), log.elapsed, options, method)
     if log.solutions or best_point is None:
         return out
     variables, residual = sieve.best_fit(best_point[2])

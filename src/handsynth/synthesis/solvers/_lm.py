@@ -111,7 +111,8 @@ class LMResult:
         Jacobian evaluations.
     reason : str
         ``"converged"``, ``"stalled"``, ``"max_iterations"``, ``"deadline"`` or
-        ``"singular"``.
+        ``"singular"`` (``"screened"``: dropped by a batched run's screen,
+        :class:`~handsynth.synthesis.solvers._batched_lm.Screen`).
     """
 
     x: Vector

@@ -136,24 +136,32 @@ class RangedProblem:
     def __getattr__(self, name: str) -> Any:
         return getattr(self.problem, name)
 
-    def _real(self, x: np.ndarray) -> np.ndarray:
+    def real(self, x: np.ndarray) -> np.ndarray:
+        """The wrapped problem's unknowns of ``x`` (..., n): every limited value
+        ``c + h sin(u)``, the others as they are (a copy; stacks of ``x`` alike)."""
         y = np.array(x, dtype=float)
-        y[self._cols] = self._centre + self._half * np.sin(y[self._cols])
+        y[..., self._cols] = self._centre + self._half * np.sin(y[..., self._cols])
         return y
+
+    def chained(self, jac: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """``jac`` (..., r, n), the wrapped problem's Jacobian at ``real(x)``, as the
+        Jacobian with respect to ``x`` (..., n): the limited columns times ``h cos(u)``,
+        in place (the chain rule through ``c + h sin(u)``)."""
+        factor = self._half * np.cos(np.asarray(x, dtype=float)[..., self._cols])
+        jac[..., :, self._cols] *= factor[..., None, :]
+        return jac
 
     def residual(self, x: np.ndarray) -> np.ndarray:
         """Residual of the design equations at the real values of ``x``."""
-        return self.problem.residual(self._real(x))
+        return self.problem.residual(self.real(x))
 
     def jacobian(self, x: np.ndarray) -> np.ndarray:
         """Jacobian with respect to ``x`` (the chain rule through ``c + h sin(u)``)."""
-        jac = self.problem.jacobian(self._real(x))
-        jac[:, self._cols] *= self._half * np.cos(np.asarray(x, dtype=float)[self._cols])
-        return jac
+        return self.chained(self.problem.jacobian(self.real(x)), x)
 
     def unpack(self, x: np.ndarray) -> DesignVariables:
         """The design with its real joint values."""
-        return self.problem.unpack(self._real(x))
+        return self.problem.unpack(self.real(x))
 
     def pack(self, variables: DesignVariables) -> np.ndarray:
         """``x`` of a design (values outside their range are clipped to it)."""

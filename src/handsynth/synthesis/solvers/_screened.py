@@ -38,10 +38,13 @@ from dataclasses import replace
 import numpy as np
 
 from handsynth.synthesis.equations import DesignProblem
+from handsynth.synthesis.solvers._batched_lm import Screen
+from handsynth.synthesis.solvers._batched_multistart import run_batched_starts
 from handsynth.synthesis.solvers._bounded import bounded_start
 from handsynth.synthesis.solvers._lm import LMOptions, levenberg_marquardt
 from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._ranged import RangedProblem
+from handsynth.synthesis.solvers._ranged_batched import stacked_equations
 from handsynth.synthesis.solvers._solution import SolveOptions, SolveResult
 from handsynth.synthesis.solvers._starts import Attempt, run_starts
 from handsynth.synthesis.solvers._varpro import rate_refit
@@ -114,7 +117,18 @@ def screened_attempt(
     return Attempt(candidates, result.max_residual, result.n_jacobians, result.x)
 
 
-def solve_screened(problem: DesignProblem, options: SolveOptions) -> SolveResult:
+def solve_screened(problem: DesignProblem | RangedProblem, options: SolveOptions) -> SolveResult:
     """The method ``"screened"``: one screened Levenberg-Marquardt solve per in-range
-    start."""
-    return run_starts(problem, screened_attempt, options, "screened")
+    start, many starts at a time where the problem has stacked equations (module
+    docstring), one at a time otherwise."""
+    equations = stacked_equations(problem)
+    if equations is None or rate_refit(problem) is not None:
+        return run_starts(problem, screened_attempt, options, "screened")
+    return run_batched_starts(
+        problem,
+        equations,
+        lambda rng: in_range_start(problem, rng),
+        options,
+        "screened",
+        screen=Screen(SCREEN_JACOBIANS, SCREEN_RATIO),
+    )
