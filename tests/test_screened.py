@@ -149,7 +149,7 @@ def test_stacked_ranged_equations_are_the_single_ones_row_by_row():
     column = int(ranged.problem.unpack(np.arange(1.0, problem.n_unknowns + 1)).values[2, 3]) - 1
     step = np.zeros(problem.n_unknowns)
     step[column] = 1e-6
-    quotient = (equations.residual(points[:1] + step) - equations.residual(points[:1] - step))
+    quotient = equations.residual(points[:1] + step) - equations.residual(points[:1] - step)
     np.testing.assert_allclose(quotient[0] / 2e-6, jacobians[0, :, column], atol=1e-6)
 
 
