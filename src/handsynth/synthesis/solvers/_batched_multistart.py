@@ -21,6 +21,10 @@ limit cuts the run: close to it no new start is begun, :data:`REFILL_HORIZON`).
 included, so a resumed run (``first_start + n_starts``) begins with new starts;
 ``on_progress`` is called once for every start that ends, with the number of starts ended.
 
+:func:`run_batched_starts` is this driver for any start maker, stacked equations and
+screen: the method ``"screened"`` runs its in-range starts through it
+(:mod:`handsynth.synthesis.solvers._screened`).
+
 It takes a plain :class:`~handsynth.synthesis.DesignProblem` whose task has poses only;
 other problems run the multistart (the method's fallback). On the paper example it found
 two to three times as many distinct verified solutions per second as the multistart in the

@@ -23,7 +23,8 @@ Methods
     fingertips) are solved by the multistart.
 ``"screened"``
     Levenberg-Marquardt from starts within the joint ranges, a start dropped after a few
-    Jacobians unless it closes in (:mod:`handsynth.synthesis.solvers._screened`).
+    Jacobians unless it closes in, many starts at a time as stacked arrays where the
+    problem has stacked equations (:mod:`handsynth.synthesis.solvers._screened`).
 ``"default"``
     Not a method of its own: :func:`resolve_method` names the method that runs.
 

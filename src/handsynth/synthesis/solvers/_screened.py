@@ -29,6 +29,21 @@ What a start converges to is within the ranges by construction; it is polished a
 verified through forward kinematics like every candidate
 (:mod:`handsynth.synthesis.solvers._candidates`). Start ``k`` draws all its numbers from
 its own generator (:func:`~handsynth.synthesis.solvers._starts.start_generator`).
+
+**Batched.** Where the problem has stacked equations
+(:func:`~handsynth.synthesis.solvers._ranged_batched.stacked_equations`: a ranged problem
+over plain frame equations at poses, the square tasks this method is the default for) and
+no rates to refit, the starts run many at a time as stacked arrays
+(:func:`~handsynth.synthesis.solvers._batched_multistart.run_batched_starts`, the batched
+multistart's driver), the screen inside the batched Levenberg-Marquardt
+(:class:`~handsynth.synthesis.solvers._batched_lm.Screen`: a run that fails it leaves the
+batch, one that passes goes on as a fresh run from where it stands, as the second solve of
+:func:`screened_attempt` does). Start ``k`` is the same :func:`in_range_start` and follows
+the same path, so the same start numbers give the same designs (up to rounding), found
+with about a third of the processor time on ``2-(1-(2,2),2)`` through 5 poses
+(``benchmarks/bench_screened_batched.py``, ``docs/performance.md``); the solutions come
+in the order their starts end. Other problems run :func:`screened_attempt` one start at
+a time (:func:`~handsynth.synthesis.solvers._starts.run_starts`).
 """
 
 from __future__ import annotations
