@@ -40,7 +40,7 @@ multistart's driver), the screen inside the batched Levenberg-Marquardt
 batch, one that passes goes on as a fresh run from where it stands, as the second solve of
 :func:`screened_attempt` does). Start ``k`` is the same :func:`in_range_start` and follows
 the same path, so the same start numbers give the same designs (up to rounding), found
-with about a third of the processor time on ``2-(1-(2,2),2)`` through 5 poses
+with 2.6 to 3.2 times less processor time on ``2-(1-(2,2),2)`` through 5 poses
 (``benchmarks/bench_screened_batched.py``, ``docs/performance.md``); the solutions come
 in the order their starts end. Other problems run :func:`screened_attempt` one start at
 a time (:func:`~handsynth.synthesis.solvers._starts.run_starts`).
