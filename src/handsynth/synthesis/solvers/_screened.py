@@ -29,6 +29,21 @@ What a start converges to is within the ranges by construction; it is polished a
 verified through forward kinematics like every candidate
 (:mod:`handsynth.synthesis.solvers._candidates`). Start ``k`` draws all its numbers from
 its own generator (:func:`~handsynth.synthesis.solvers._starts.start_generator`).
+
+**Batched.** Where the problem has stacked equations
+(:func:`~handsynth.synthesis.solvers._ranged_batched.stacked_equations`: a ranged problem
+over plain frame equations at poses, the square tasks this method is the default for) and
+no rates to refit, the starts run many at a time as stacked arrays
+(:func:`~handsynth.synthesis.solvers._batched_multistart.run_batched_starts`, the batched
+multistart's driver), the screen inside the batched Levenberg-Marquardt
+(:class:`~handsynth.synthesis.solvers._batched_lm.Screen`: a run that fails it leaves the
+batch, one that passes goes on as a fresh run from where it stands, as the second solve of
+:func:`screened_attempt` does). Start ``k`` is the same :func:`in_range_start` and follows
+the same path, so the same start numbers give the same designs (up to rounding), found
+with 2.6 to 3.2 times less processor time on ``2-(1-(2,2),2)`` through 5 poses
+(``benchmarks/bench_screened_batched.py``, ``docs/performance.md``); the solutions come
+in the order their starts end. Other problems run :func:`screened_attempt` one start at
+a time (:func:`~handsynth.synthesis.solvers._starts.run_starts`).
 """
 
 from __future__ import annotations
@@ -38,10 +53,13 @@ from dataclasses import replace
 import numpy as np
 
 from handsynth.synthesis.equations import DesignProblem
+from handsynth.synthesis.solvers._batched_lm import Screen
+from handsynth.synthesis.solvers._batched_multistart import run_batched_starts
 from handsynth.synthesis.solvers._bounded import bounded_start
 from handsynth.synthesis.solvers._lm import LMOptions, levenberg_marquardt
 from handsynth.synthesis.solvers._multistart import MULTISTART_OPTIONS
 from handsynth.synthesis.solvers._ranged import RangedProblem
+from handsynth.synthesis.solvers._ranged_batched import stacked_equations
 from handsynth.synthesis.solvers._solution import SolveOptions, SolveResult
 from handsynth.synthesis.solvers._starts import Attempt, run_starts
 from handsynth.synthesis.solvers._varpro import rate_refit
@@ -114,7 +132,18 @@ def screened_attempt(
     return Attempt(candidates, result.max_residual, result.n_jacobians, result.x)
 
 
-def solve_screened(problem: DesignProblem, options: SolveOptions) -> SolveResult:
+def solve_screened(problem: DesignProblem | RangedProblem, options: SolveOptions) -> SolveResult:
     """The method ``"screened"``: one screened Levenberg-Marquardt solve per in-range
-    start."""
-    return run_starts(problem, screened_attempt, options, "screened")
+    start, many starts at a time where the problem has stacked equations (module
+    docstring), one at a time otherwise."""
+    equations = stacked_equations(problem)
+    if equations is None or rate_refit(problem) is not None:
+        return run_starts(problem, screened_attempt, options, "screened")
+    return run_batched_starts(
+        problem,
+        equations,
+        lambda rng: in_range_start(problem, rng),
+        options,
+        "screened",
+        screen=Screen(SCREEN_JACOBIANS, SCREEN_RATIO),
+    )
